@@ -1,0 +1,6 @@
+//! stepflex: firmware-in-the-loop motion simulation of stepper-driven deposition machines.
+//!
+//! The root package joins the stages (`gcode` → `firmware-sim` → channel → `plant` →
+//! comparison → report), owns threads, files and the command line. See `docs/ARCHITECTURE.md`.
+
+pub mod cli;
