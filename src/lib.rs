@@ -4,3 +4,5 @@
 //! comparison → report), owns threads, files and the command line. See `docs/ARCHITECTURE.md`.
 
 pub mod cli;
+pub mod compare;
+pub mod report;

@@ -1,0 +1,1 @@
+//! Commanded versus simulated path: contour errors, error budget, statistics.

@@ -1,0 +1,1 @@
+//! Reports: summary JSON, SVG plots, self-contained HTML.
