@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub mod inspect;
+pub mod machine;
 pub mod steps;
 
 /// Firmware-in-the-loop motion simulator for stepper-driven deposition machines.
@@ -24,6 +25,8 @@ pub enum Command {
     Inspect(inspect::InspectArgs),
     /// Run the firmware alone and write every step event (for firmware developers).
     Steps(steps::StepsArgs),
+    /// Built-in machine profiles: list them, or print one as TOML.
+    Machine(machine::MachineArgs),
 }
 
 /// Parse the arguments, run the subcommand, map errors to exit codes.
@@ -32,6 +35,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Inspect(args) => inspect::run(args),
         Command::Steps(args) => steps::run(args),
+        Command::Machine(args) => machine::run(args),
     };
     match result {
         Ok(code) => code,

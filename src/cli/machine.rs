@@ -1,0 +1,48 @@
+//! `stepflex machine list|show NAME`: the built-in machine profiles.
+use std::process::ExitCode;
+
+use clap::{Args, Subcommand};
+
+use crate::machine;
+
+#[derive(Debug, Args)]
+pub struct MachineArgs {
+    #[command(subcommand)]
+    pub action: MachineAction,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum MachineAction {
+    /// List the built-in machine profiles.
+    List,
+    /// Print a profile as TOML (readable back with `--machine FILE`).
+    Show {
+        /// Preset name or TOML file.
+        #[arg(default_value = machine::DEFAULT_PRESET)]
+        name: String,
+        /// Overrides applied before printing, `key=value`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+pub fn run(args: MachineArgs) -> anyhow::Result<ExitCode> {
+    match args.action {
+        MachineAction::List => {
+            for name in machine::preset_names() {
+                let p = machine::preset(name).expect("listed presets exist");
+                let default = if name == machine::DEFAULT_PRESET {
+                    " (default)"
+                } else {
+                    ""
+                };
+                println!("{name}{default}\n    {}", p.description);
+            }
+        }
+        MachineAction::Show { name, set } => {
+            let profile = machine::load(&name, &set)?;
+            print!("{}", profile.to_toml());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,57 @@
+//! Machine profiles: TOML descriptions of a machine (axes, firmware, actuators, structure),
+//! built-in presets, `--set key=value` overrides and validation.
+
+mod overrides;
+mod presets;
+mod profile;
+mod validate;
+
+pub use overrides::apply_overrides;
+pub use presets::{preset, preset_names, preset_toml, DEFAULT_PRESET};
+pub use profile::*;
+pub use validate::validate;
+
+use std::path::Path;
+
+/// Why a profile could not be used. Every variant names the key or file concerned.
+#[derive(Debug, thiserror::Error)]
+pub enum ProfileError {
+    #[error("unknown machine '{name}' (built-in: {known}; or give a path to a .toml file)")]
+    UnknownMachine { name: String, known: String },
+    #[error("cannot read machine profile {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("invalid machine profile {origin}: {message}")]
+    Parse { origin: String, message: String },
+    #[error("invalid override '{assignment}': {message}")]
+    Override { assignment: String, message: String },
+    #[error("invalid value for '{key}': {message}")]
+    Invalid { key: String, message: String },
+}
+
+/// Load a profile by preset name or TOML file path, apply overrides, validate.
+pub fn load(name_or_path: &str, overrides: &[String]) -> Result<MachineProfile, ProfileError> {
+    let (origin, text) = if let Some(text) = preset_toml(name_or_path) {
+        (format!("preset '{name_or_path}'"), text.to_string())
+    } else if name_or_path.ends_with(".toml") || Path::new(name_or_path).exists() {
+        let text = std::fs::read_to_string(name_or_path).map_err(|source| ProfileError::Io {
+            path: name_or_path.to_string(),
+            source,
+        })?;
+        (name_or_path.to_string(), text)
+    } else {
+        return Err(ProfileError::UnknownMachine {
+            name: name_or_path.to_string(),
+            known: preset_names().join(", "),
+        });
+    };
+    let profile = MachineProfile::from_toml(&text).map_err(|message| ProfileError::Parse {
+        origin: origin.clone(),
+        message,
+    })?;
+    let profile = apply_overrides(profile, overrides)?;
+    validate(&profile)?;
+    Ok(profile)
+}

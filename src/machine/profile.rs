@@ -1,0 +1,193 @@
+//! The machine profile data type, as read from and written to TOML.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole machine: axes, firmware, actuators, structure. Field names carry their unit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MachineProfile {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub axes: Axes,
+    pub firmware: Firmware,
+    pub actuator: Actuator,
+    pub beams: Beams,
+    pub support: Support,
+    pub head: Head,
+    pub damping: Damping,
+    pub frame: Frame,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axes {
+    pub x: Axis,
+    pub y: Axis,
+    pub z: Axis,
+    pub e: Axis,
+}
+
+/// One axis of the firmware's Cartesian kinematics.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Travel per (micro)step, mm.
+    pub step_mm: f64,
+    pub max_velocity_mm_s: f64,
+    /// The driver's/motor's step-rate limit, steps/s.
+    pub max_step_rate_hz: f64,
+    pub max_accel_mm_s2: f64,
+    /// Soft travel limits, mm (machine coordinates).
+    pub min_mm: f64,
+    pub max_mm: f64,
+}
+
+/// Firmware acceleration: constant-speed segments ("none") or a trapezoid acceleration, mm/s².
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Acceleration {
+    Value(f64),
+    Keyword(AccelerationKeyword),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AccelerationKeyword {
+    None,
+}
+
+impl Acceleration {
+    /// Acceleration in mm/s², `None` for constant-speed segments.
+    pub fn mm_s2(&self) -> Option<f64> {
+        match self {
+            Acceleration::Value(a) => Some(*a),
+            Acceleration::Keyword(AccelerationKeyword::None) => None,
+        }
+    }
+}
+
+/// What the firmware does with a move outside the travel limits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SoftLimits {
+    /// Stop the run with an error naming the line (firmware soft limits).
+    Error,
+    /// Clamp the target into the travel range (and count it).
+    Clamp,
+    /// No limit check (files sliced for another bed).
+    Off,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Firmware {
+    pub acceleration: Acceleration,
+    pub junction_deviation_mm: f64,
+    pub arc_tolerance_mm: f64,
+    pub lookahead_blocks: u32,
+    pub timer_hz: u64,
+    pub soft_limits: SoftLimits,
+    /// Minimum STEP pulse width, timer ticks.
+    pub min_pulse_ticks: u32,
+    /// DIR set-up time before a STEP edge, timer ticks.
+    pub dir_setup_ticks: u32,
+}
+
+/// Stepper/leadscrew nut response to one step (second order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuator {
+    pub natural_frequency_hz: f64,
+    pub damping_ratio: f64,
+}
+
+/// The three guide beams (lateral 1, lateral 2, central): round steel bars.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Beams {
+    pub diameter_mm: f64,
+    pub length_mm: f64,
+    pub youngs_modulus_pa: f64,
+    pub density_kg_m3: f64,
+    /// Finite elements per beam: 1 is the paper's model, 8 or more the refined one.
+    pub elements_per_beam: u32,
+}
+
+/// Support stiffness: `"rigid"` or a direct stiffness in N/m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SupportStiffness {
+    Value(f64),
+    Keyword(SupportKeyword),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SupportKeyword {
+    Rigid,
+}
+
+impl SupportStiffness {
+    /// Stiffness in N/m, `None` for rigid supports.
+    pub fn n_per_m(&self) -> Option<f64> {
+        match self {
+            SupportStiffness::Value(k) => Some(*k),
+            SupportStiffness::Keyword(SupportKeyword::Rigid) => None,
+        }
+    }
+}
+
+impl std::fmt::Display for SupportStiffness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.n_per_m() {
+            Some(k) => write!(f, "{k}"),
+            None => f.write_str("rigid"),
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Support {
+    pub k_n_per_m: SupportStiffness,
+    /// Stiffness-proportional damping of the supports, s (damper = beta_s · K_s).
+    pub beta_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Head {
+    pub mass_kg: f64,
+    pub izz_kg_m2: f64,
+}
+
+/// Rayleigh damping of the beams, C = alpha·M + beta·K.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Damping {
+    pub alpha_per_s: f64,
+    pub beta_s: f64,
+}
+
+/// Where the structure sits in machine coordinates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    /// Machine X of lateral beam 1 (the central beam's x = 0), mm.
+    pub origin_x_mm: f64,
+    /// Machine Y of the lateral beams' first node (y = 0), mm.
+    pub origin_y_mm: f64,
+}
+
+impl MachineProfile {
+    /// Parse a profile from TOML text (unknown keys are errors).
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        toml::from_str(text).map_err(|e| e.to_string())
+    }
+
+    /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a machine profile always serialises")
+    }
+}

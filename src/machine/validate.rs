@@ -1,0 +1,185 @@
+//! Profile validation: physical values must be finite and positive where physics says so.
+
+use super::{MachineProfile, ProfileError};
+
+/// Reject values no machine can have, naming the key.
+pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
+    for (name, axis) in [
+        ("x", &p.axes.x),
+        ("y", &p.axes.y),
+        ("z", &p.axes.z),
+        ("e", &p.axes.e),
+    ] {
+        let key = |field: &str| format!("axes.{name}.{field}");
+        positive(&key("step_mm"), axis.step_mm)?;
+        positive(&key("max_velocity_mm_s"), axis.max_velocity_mm_s)?;
+        positive(&key("max_step_rate_hz"), axis.max_step_rate_hz)?;
+        positive(&key("max_accel_mm_s2"), axis.max_accel_mm_s2)?;
+        finite(&key("min_mm"), axis.min_mm)?;
+        finite(&key("max_mm"), axis.max_mm)?;
+        if axis.max_mm <= axis.min_mm {
+            return Err(invalid(
+                &key("max_mm"),
+                format!("must exceed min_mm ({} mm)", axis.min_mm),
+            ));
+        }
+        // The step rate bounds the speed: an axis that cannot reach 0.1 mm/s reaches no feed.
+        let top_mm_s = axis.max_step_rate_hz * axis.step_mm;
+        if top_mm_s < 0.1 {
+            return Err(invalid(
+                &key("max_step_rate_hz"),
+                format!(
+                    "{} steps/s × {} mm/step = {top_mm_s:.3e} mm/s cannot reach any useful feed",
+                    axis.max_step_rate_hz, axis.step_mm
+                ),
+            ));
+        }
+    }
+    let fw = &p.firmware;
+    if let Some(a) = fw.acceleration.mm_s2() {
+        positive("firmware.acceleration", a)?;
+    }
+    positive("firmware.junction_deviation_mm", fw.junction_deviation_mm)?;
+    positive("firmware.arc_tolerance_mm", fw.arc_tolerance_mm)?;
+    if fw.lookahead_blocks == 0 {
+        return Err(invalid("firmware.lookahead_blocks", "must be at least 1"));
+    }
+    if fw.timer_hz < 1000 {
+        return Err(invalid("firmware.timer_hz", "must be at least 1000 Hz"));
+    }
+    positive(
+        "actuator.natural_frequency_hz",
+        p.actuator.natural_frequency_hz,
+    )?;
+    positive("actuator.damping_ratio", p.actuator.damping_ratio)?;
+    positive("beams.diameter_mm", p.beams.diameter_mm)?;
+    positive("beams.length_mm", p.beams.length_mm)?;
+    positive("beams.youngs_modulus_pa", p.beams.youngs_modulus_pa)?;
+    positive("beams.density_kg_m3", p.beams.density_kg_m3)?;
+    if !(1..=256).contains(&p.beams.elements_per_beam) {
+        return Err(invalid("beams.elements_per_beam", "must be 1 to 256"));
+    }
+    if let Some(k) = p.support.k_n_per_m.n_per_m() {
+        positive("support.k_n_per_m", k)?;
+    }
+    non_negative("support.beta_s", p.support.beta_s)?;
+    positive("head.mass_kg", p.head.mass_kg)?;
+    positive("head.izz_kg_m2", p.head.izz_kg_m2)?;
+    non_negative("damping.alpha_per_s", p.damping.alpha_per_s)?;
+    non_negative("damping.beta_s", p.damping.beta_s)?;
+    finite("frame.origin_x_mm", p.frame.origin_x_mm)?;
+    finite("frame.origin_y_mm", p.frame.origin_y_mm)?;
+    Ok(())
+}
+
+fn invalid(key: &str, message: impl Into<String>) -> ProfileError {
+    ProfileError::Invalid {
+        key: key.to_string(),
+        message: message.into(),
+    }
+}
+
+fn finite(key: &str, v: f64) -> Result<(), ProfileError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(key, format!("{v} is not a finite number")))
+    }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), ProfileError> {
+    finite(key, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, format!("{v} must be greater than zero")))
+    }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), ProfileError> {
+    finite(key, v)?;
+    if v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(key, format!("{v} must not be negative")))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::*;
+
+    #[test]
+    fn every_preset_parses_validates_and_round_trips() {
+        for name in preset_names() {
+            let p = load(name, &[]).unwrap();
+            assert_eq!(p.name, name);
+            let back = MachineProfile::from_toml(&p.to_toml()).unwrap();
+            assert_eq!(back, p, "{name} does not round-trip through TOML");
+        }
+    }
+
+    #[test]
+    fn default_preset_is_the_papers_machine() {
+        let p = load(DEFAULT_PRESET, &[]).unwrap();
+        assert_eq!(p.axes.x.step_mm, 0.150);
+        assert_eq!(p.axes.x.max_velocity_mm_s, 10.0);
+        assert!((p.axes.x.max_step_rate_hz - 66.7).abs() < 1e-9);
+        assert_eq!(p.firmware.acceleration.mm_s2(), None);
+        assert_eq!(p.support.k_n_per_m.n_per_m(), None);
+    }
+
+    #[test]
+    fn overrides_set_existing_keys() {
+        let p = load(
+            DEFAULT_PRESET,
+            &[
+                "beams.diameter_mm=5".into(),
+                "support.k_n_per_m=297e3".into(),
+                "firmware.acceleration=500".into(),
+            ],
+        )
+        .unwrap();
+        assert_eq!(p.beams.diameter_mm, 5.0);
+        assert_eq!(p.support.k_n_per_m.n_per_m(), Some(297e3));
+        assert_eq!(p.firmware.acceleration.mm_s2(), Some(500.0));
+        let back = load(DEFAULT_PRESET, &["support.k_n_per_m=rigid".into()]).unwrap();
+        assert_eq!(back.support.k_n_per_m.n_per_m(), None);
+    }
+
+    #[test]
+    fn bad_values_are_rejected_naming_the_key() {
+        let cases = [
+            ("beams.diameter_mm=-1", "beams.diameter_mm"),
+            ("head.mass_kg=0", "head.mass_kg"),
+            ("beams.colour=3", "beams.colour"),
+            ("axes.x.max_step_rate_hz=0.001", "axes.x.max_step_rate_hz"),
+            ("axes.x.max_mm=-5", "axes.x.max_mm"),
+            ("support.k_n_per_m=soft", "k_n_per_m"),
+            ("nonsense", "key=value"),
+        ];
+        for (assignment, key) in cases {
+            let err = load(DEFAULT_PRESET, &[assignment.to_string()]).unwrap_err();
+            let text = err.to_string();
+            assert!(
+                text.contains(key),
+                "{assignment}: '{text}' does not name {key}"
+            );
+        }
+    }
+
+    #[test]
+    fn unknown_machine_lists_the_presets() {
+        let err = load("no-such-machine", &[]).unwrap_err().to_string();
+        assert!(err.contains("no-such-machine") && err.contains("fabathome-model1"));
+    }
+
+    #[test]
+    fn unknown_keys_in_a_file_are_rejected() {
+        let text = preset_toml(DEFAULT_PRESET)
+            .unwrap()
+            .replace("[head]", "[head]\ncolour = 1");
+        let err = MachineProfile::from_toml(&text).unwrap_err();
+        assert!(err.contains("colour"), "{err}");
+    }
+}
