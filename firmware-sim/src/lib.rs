@@ -1,1 +1,41 @@
+//! Firmware core: motion planner, arc segmentation, step generation and STEP/DIR pins.
+//!
+//! Written as firmware is written — `no_std`, no heap, fixed-capacity queues, integer timer
+//! ticks, pins behind `embedded-hal` — so the same code could run on a microcontroller; here
+//! it runs in the loop with the simulated machine. The `std` feature (default) adds
+//! [`RecordingSink`] and `std::error::Error` for [`FirmwareError`].
+//!
+//! Data path: [`gcode::Command`] → [`Firmware::process`] (positions, G92 offsets, soft limits,
+//! arcs → chords in [`arcs`], feed clamping) → look-ahead [`Planner`] (junction deviation in
+//! [`junction`], trapezoids in [`trapezoid`]) → [`StepGenerator`] (analytic step times, accuracy
+//! contract in [`stepper`]) → [`EventSink`] ([`PlannedBlock`], [`StepEvent`], [`DwellEvent`]);
+//! on hardware, each [`StepEvent`] drives a [`StepDirPins`].
 #![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod arcs;
+pub mod config;
+pub mod error;
+pub mod events;
+pub mod firmware;
+pub mod junction;
+pub mod kinematics;
+mod math;
+pub mod pins;
+pub mod planner;
+pub mod stepper;
+pub mod ticks;
+pub mod trapezoid;
+
+pub use arcs::ArcChords;
+pub use config::{AccelerationMode, AxisConfig, CornerModel, MachineConfig, TravelLimitPolicy};
+pub use error::FirmwareError;
+#[cfg(feature = "std")]
+pub use events::RecordingSink;
+pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, StepEvent};
+pub use firmware::{Firmware, RunStats};
+pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
+pub use pins::{NoPin, PinError, StepDirPins};
+pub use planner::Planner;
+pub use stepper::StepGenerator;
+pub use ticks::Ticks;
+pub use trapezoid::Trapezoid;

@@ -1,0 +1,261 @@
+//! Step generator: the step times of every axis of a planned block, solved analytically.
+//!
+//! For an axis moving along a block, the planned motor position in steps is
+//! `q(s) = (start + uᵢ·s) / step` at distance `s` along the block. The stepped position is
+//! `n = floor(q + ½)` (nearest step, half up), so a step is due exactly when `q` crosses a
+//! half-step boundary `n ± ½`. Those crossings are equally spaced in `s`
+//! (`Δs = step / |uᵢ|`); each one's instant comes from inverting the block's trapezoid
+//! ([`crate::Trapezoid::time_at_distance_s`]: one square root on a ramp, one division in the
+//! cruise), with no per-tick loop. The axes of a block are merged in time order.
+//!
+//! # Accuracy contract
+//! 1. Net steps: after every block an axis stands at `floor(end / step + ½)` steps.
+//! 2. Each step is at the tick nearest (half up) to the instant its half-step boundary is
+//!    crossed, so the stepped position differs from the plan by at most half a step plus the
+//!    motion of half a tick — except when a step is *held back*:
+//! 3. Held back: a step is never earlier than the previous step of its axis plus the minimum
+//!    interval (`ceil(timer_hz / max_step_rate_hz)` ticks, at least two pulse widths), nor
+//!    earlier than `pulse + dir_setup` after it when the direction changes, nor earlier than
+//!    the previous step of any axis (events are in tick order). The planner keeps every axis
+//!    speed within the rate those ticks allow, so in straight motion a hold-back never exceeds
+//!    half a tick; it can exceed it at a direction reversal, where the plan itself turns back
+//!    within a step. Hold-backs are counted ([`StepGenerator::held_back_steps`]).
+//!
+//! In debug builds every step is re-checked against the plan, as Klipper's `stepcompress`
+//! re-checks its output: the planned distance at the emitted tick (evaluated forward, not by
+//! the inverse used to find it) must place the half-step boundary within half a tick of motion
+//! (not before the step, for a held-back step).
+
+use crate::config::MachineConfig;
+use crate::events::{Direction, EventSink, PlannedBlock, StepEvent};
+use crate::kinematics::{Axis, PerAxis, AXIS_COUNT};
+use crate::math::{ceil, floor};
+use crate::ticks::Ticks;
+
+/// Per-axis state that persists across blocks.
+#[derive(Debug, Clone, Copy)]
+struct AxisState {
+    position_steps: i64,
+    step_mm: f64,
+    inv_step: f64,
+    /// Minimum ticks between two steps in the same direction.
+    min_interval: u64,
+    /// Minimum ticks between a step and the next one in the other direction.
+    reversal_interval: u64,
+    last_tick: u64,
+    has_stepped: bool,
+    last_dir: Direction,
+    steps_total: u64,
+}
+
+/// One axis's schedule inside the current block.
+#[derive(Debug, Clone, Copy)]
+struct Lane {
+    /// Distance along the block of the first crossing, mm.
+    s0: f64,
+    /// Distance between crossings, mm.
+    ds: f64,
+    /// Index of the next crossing.
+    k: u64,
+    count: u64,
+    dir: Direction,
+    next_tick: u64,
+    /// Unclamped nearest tick of the next crossing (fractional ticks, for the debug check).
+    exact_tick: f64,
+}
+
+/// Turns planned blocks into step events; holds each motor's step position.
+#[derive(Debug, Clone)]
+pub struct StepGenerator {
+    axes: PerAxis<AxisState>,
+    timer_hz: f64,
+    last_emitted: u64,
+    held_back: u64,
+}
+
+impl StepGenerator {
+    /// A generator with every motor at step 0.
+    pub fn new(config: &MachineConfig) -> StepGenerator {
+        let hz = config.timer_hz;
+        let axes = core::array::from_fn(|i| {
+            let a = &config.axes[i];
+            let pulse = Ticks::from_nanos_ceil(a.min_pulse_ns, hz).0.max(1);
+            let dir_setup = Ticks::from_nanos_ceil(a.dir_setup_ns, hz).0;
+            let rate_interval = ceil(hz as f64 / a.max_step_rate_hz).max(1.0) as u64;
+            let min_interval = rate_interval.max(2 * pulse);
+            AxisState {
+                position_steps: 0,
+                step_mm: a.step_mm,
+                inv_step: 1.0 / a.step_mm,
+                min_interval,
+                reversal_interval: min_interval.max(pulse + dir_setup),
+                last_tick: 0,
+                has_stepped: false,
+                last_dir: Direction::Positive,
+                steps_total: 0,
+            }
+        });
+        StepGenerator {
+            axes,
+            timer_hz: hz as f64,
+            last_emitted: 0,
+            held_back: 0,
+        }
+    }
+
+    /// Minimum ticks between two same-direction steps of an axis.
+    pub fn min_interval_ticks(&self, axis: Axis) -> u64 {
+        self.axes[axis.index()].min_interval
+    }
+
+    /// The highest step rate the tick grid allows an axis, steps/s (`timer_hz / min interval`).
+    pub fn effective_max_step_rate_hz(&self, axis: Axis) -> f64 {
+        self.timer_hz / self.axes[axis.index()].min_interval as f64
+    }
+
+    /// Current motor position, steps.
+    pub fn position_steps(&self) -> PerAxis<i64> {
+        core::array::from_fn(|i| self.axes[i].position_steps)
+    }
+
+    /// Steps emitted per axis since creation.
+    pub fn steps_total(&self) -> PerAxis<u64> {
+        core::array::from_fn(|i| self.axes[i].steps_total)
+    }
+
+    /// Steps emitted later than their nearest tick (contract item 3).
+    pub fn held_back_steps(&self) -> u64 {
+        self.held_back
+    }
+
+    /// Redefine a motor's position without motion (homing): nearest step to `machine_mm`.
+    pub fn set_position_mm(&mut self, axis: Axis, machine_mm: f64) {
+        let a = &mut self.axes[axis.index()];
+        a.position_steps = floor(machine_mm * a.inv_step + 0.5) as i64;
+    }
+
+    /// Emit every step of `block`, which starts at fractional tick `start_tick`.
+    pub fn run_block<S: EventSink>(&mut self, block: &PlannedBlock, start_tick: f64, sink: &mut S) {
+        let profile = &block.profile;
+        let distance = block.distance_mm;
+        let hz = self.timer_hz;
+        let mut lanes: [Option<Lane>; AXIS_COUNT] = [None; AXIS_COUNT];
+        let mut next = [u64::MAX; AXIS_COUNT];
+        for i in 0..AXIS_COUNT {
+            let a = &self.axes[i];
+            let u = block.unit[i];
+            let n_end = floor(block.end_mm[i] * a.inv_step + 0.5) as i64;
+            let delta = n_end - a.position_steps;
+            if delta == 0 || u == 0.0 {
+                debug_assert!(
+                    delta == 0,
+                    "axis {i} must move {delta} steps but has no motion"
+                );
+                continue;
+            }
+            let dir = if delta > 0 {
+                Direction::Positive
+            } else {
+                Direction::Negative
+            };
+            let boundary = a.position_steps as f64 + 0.5 * dir.sign() as f64;
+            let s0 = (boundary * a.step_mm - block.start_mm[i]) / u;
+            let mut lane = Lane {
+                s0,
+                ds: a.step_mm / u.abs(),
+                k: 0,
+                count: delta.unsigned_abs(),
+                dir,
+                next_tick: 0,
+                exact_tick: 0.0,
+            };
+            let t = profile.time_at_distance_s(s0.clamp(0.0, distance));
+            lane.exact_tick = start_tick + t * hz;
+            lane.next_tick = Ticks::from_fractional_rounded(lane.exact_tick).0;
+            next[i] = lane.next_tick;
+            lanes[i] = Some(lane);
+        }
+        loop {
+            // Earliest pending step over the axes (lowest index on ties).
+            let mut i = 0;
+            let mut best = next[0];
+            for (j, &t) in next.iter().enumerate().skip(1) {
+                if t < best {
+                    best = t;
+                    i = j;
+                }
+            }
+            if best == u64::MAX {
+                break;
+            }
+            let Some(lane) = lanes[i].as_mut() else {
+                break;
+            };
+            let a = &mut self.axes[i];
+            let mut tick = lane.next_tick;
+            if a.has_stepped {
+                let gap = if lane.dir == a.last_dir {
+                    a.min_interval
+                } else {
+                    a.reversal_interval
+                };
+                tick = tick.max(a.last_tick + gap);
+            }
+            tick = tick.max(self.last_emitted);
+            let held = tick != lane.next_tick;
+            if held {
+                self.held_back += 1;
+            }
+            #[cfg(debug_assertions)]
+            check_step(block, start_tick, hz, lane, tick, held);
+            a.last_tick = tick;
+            a.has_stepped = true;
+            a.last_dir = lane.dir;
+            a.position_steps += lane.dir.sign();
+            a.steps_total += 1;
+            self.last_emitted = tick;
+            sink.step(StepEvent {
+                tick: Ticks(tick),
+                axis: Axis::ALL[i],
+                direction: lane.dir,
+                line: block.line,
+            });
+            lane.k += 1;
+            if lane.k == lane.count {
+                next[i] = u64::MAX;
+                continue;
+            }
+            let s = (lane.s0 + lane.k as f64 * lane.ds).min(distance);
+            let t = profile.time_at_distance_s(s);
+            lane.exact_tick = start_tick + t * hz;
+            lane.next_tick = Ticks::from_fractional_rounded(lane.exact_tick).0;
+            next[i] = lane.next_tick;
+        }
+    }
+}
+
+/// Debug re-check of one step against the plan (contract items 2 and 3).
+#[cfg(debug_assertions)]
+fn check_step(block: &PlannedBlock, start_tick: f64, hz: f64, lane: &Lane, tick: u64, held: bool) {
+    let profile = &block.profile;
+    let s_cross = (lane.s0 + lane.k as f64 * lane.ds).clamp(0.0, block.distance_mm);
+    let t_emit = (tick as f64 - start_tick) / hz;
+    let half = 0.5 / hz;
+    let tol = 1e-9 * (1.0 + block.distance_mm);
+    // Not early: by half a tick after the step, the plan has crossed the boundary.
+    let after = profile.distance_at_s(t_emit + half + 1e-6 / hz);
+    assert!(
+        after + tol >= s_cross,
+        "step at tick {tick} (line {}) is early: boundary at {s_cross} mm, plan at {after} mm",
+        block.line
+    );
+    if !held {
+        let before = profile.distance_at_s(t_emit - half - 1e-6 / hz);
+        assert!(
+            before <= s_cross + tol,
+            "step at tick {tick} (line {}) is late: boundary at {s_cross} mm, plan at {before} mm",
+            block.line
+        );
+    }
+    debug_assert!((lane.exact_tick - tick as f64) <= 0.5 + 1e-6);
+}
