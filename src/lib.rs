@@ -5,5 +5,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod cosim;
 pub mod machine;
 pub mod report;
+pub mod summary;

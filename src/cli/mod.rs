@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 pub mod inspect;
 pub mod machine;
+pub mod run;
 pub mod steps;
 
 /// Firmware-in-the-loop motion simulator for stepper-driven deposition machines.
@@ -21,6 +22,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run a G-code file through firmware, actuators and structure; compare with the commanded path.
+    Run(Box<run::RunArgs>),
     /// Read a G-code file and print what it holds (moves, arcs, layers, filament, warnings).
     Inspect(inspect::InspectArgs),
     /// Run the firmware alone and write every step event (for firmware developers).
@@ -33,6 +36,7 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run(args) => run::run(*args),
         Command::Inspect(args) => inspect::run(args),
         Command::Steps(args) => steps::run(args),
         Command::Machine(args) => machine::run(args),

@@ -4,6 +4,7 @@
 mod overrides;
 mod presets;
 mod profile;
+mod to_stages;
 mod validate;
 
 pub use overrides::apply_overrides;

@@ -88,10 +88,10 @@ pub struct Firmware {
     pub lookahead_blocks: u32,
     pub timer_hz: u64,
     pub soft_limits: SoftLimits,
-    /// Minimum STEP pulse width, timer ticks.
-    pub min_pulse_ticks: u32,
-    /// DIR set-up time before a STEP edge, timer ticks.
-    pub dir_setup_ticks: u32,
+    /// Minimum STEP pulse width (and low time between pulses), ns.
+    pub min_pulse_ns: u32,
+    /// DIR set-up time before a STEP edge, ns.
+    pub dir_setup_ns: u32,
 }
 
 /// Stepper/leadscrew nut response to one step (second order).

@@ -15,8 +15,9 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
         positive(&key("max_velocity_mm_s"), axis.max_velocity_mm_s)?;
         positive(&key("max_step_rate_hz"), axis.max_step_rate_hz)?;
         positive(&key("max_accel_mm_s2"), axis.max_accel_mm_s2)?;
-        finite(&key("min_mm"), axis.min_mm)?;
-        finite(&key("max_mm"), axis.max_mm)?;
+        // Travel limits may be infinite (an extruder has none) but not NaN.
+        not_nan(&key("min_mm"), axis.min_mm)?;
+        not_nan(&key("max_mm"), axis.max_mm)?;
         if axis.max_mm <= axis.min_mm {
             return Err(invalid(
                 &key("max_mm"),
@@ -84,6 +85,14 @@ fn finite(key: &str, v: f64) -> Result<(), ProfileError> {
         Ok(())
     } else {
         Err(invalid(key, format!("{v} is not a finite number")))
+    }
+}
+
+fn not_nan(key: &str, v: f64) -> Result<(), ProfileError> {
+    if v.is_nan() {
+        Err(invalid(key, "is not a number"))
+    } else {
+        Ok(())
     }
 }
 

@@ -1,0 +1,269 @@
+//! Firmware-in-the-loop co-simulation: firmware thread → channel → plant thread → recorder.
+//!
+//! ```text
+//!  firmware thread                 plant thread                      recorder (caller's thread)
+//!  G-code → interpreter →   ══►    actuators (steps → nuts) →   ══►   comparison, trace.csv,
+//!  firmware → step batches  bounded  structure (plant) → samples bounded  progress
+//! ```
+//! Both channels are bounded: a slow consumer blocks its producer (backpressure), nothing is
+//! dropped, and the steps sent and received are counted and checked equal at the end.
+
+mod batch;
+mod firmware_stage;
+mod pacing;
+mod planned;
+mod plant_stage;
+mod recorder;
+mod structure;
+mod timestep;
+
+pub use batch::{Batch, FirmwareMessage, Mark, MarkEvent};
+pub use firmware_stage::{FirmwareStageConfig, BATCH_STEPS};
+pub use pacing::{Pacer, PacingStats};
+pub use planned::{PlannedState, PlannedTrajectory};
+pub use plant_stage::{NutModel, PlantStage, PlantStageConfig, SampleSink};
+pub use recorder::{Recorder, RecorderOptions, TRACE_HEADER};
+pub use structure::{Deflection, FlexibleStructure, RigidStructure, Structure};
+pub use timestep::choose_dt_s;
+
+use std::io::BufRead;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::Serialize;
+
+/// One time-synchronous sample of every stage, logical XY coordinates (mm).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SampleRecord {
+    pub t_s: f64,
+    pub planned: (f64, f64),
+    pub stepped: (f64, f64),
+    pub nut: (f64, f64),
+    pub head: (f64, f64),
+    /// Source line of the block running.
+    pub line: u32,
+    /// Whether the running block deposits material.
+    pub depositing: bool,
+}
+
+/// What the interpreter reported about the input.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct DiagnosticsReport {
+    pub lines: u64,
+    pub errors: u64,
+    pub warnings: u64,
+    /// The first few, as `line:column: message`.
+    pub first_errors: Vec<String>,
+    pub first_warnings: Vec<String>,
+}
+
+impl DiagnosticsReport {
+    /// Counts and first examples from a finished reader; `source` prefixes each example.
+    pub fn from_reader<R: BufRead>(reader: &gcode::CommandReader<R>, source: &str) -> Self {
+        let d = reader.diagnostics();
+        Self {
+            lines: u64::from(reader.lines()),
+            errors: d.errors,
+            warnings: d.warnings,
+            first_errors: d
+                .error_examples
+                .iter()
+                .map(|e| format!("{source}: {e}"))
+                .collect(),
+            first_warnings: d
+                .warning_examples
+                .iter()
+                .map(|w| format!("{source}: {w}"))
+                .collect(),
+        }
+    }
+}
+
+/// What the firmware thread reports at the end.
+#[derive(Debug, Clone)]
+pub struct FirmwareReport {
+    pub stats: firmware_sim::RunStats,
+    pub steps_sent: u64,
+    pub moves: u64,
+    /// The error that stopped the run, naming the file and line.
+    pub error: Option<String>,
+    pub diagnostics: DiagnosticsReport,
+    pub wall_s: f64,
+}
+
+/// A co-simulation's settings.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub firmware: FirmwareStageConfig,
+    pub plant: PlantStageConfig,
+    /// `None` for a rigid structure (head = nut), else the flexible mechanism.
+    pub mechanism: Option<plant::MechanismSpec>,
+    /// Simulated seconds per wall second; `None` = as fast as possible.
+    pub pace: Option<f64>,
+    /// Simulated time after the program's end, to let the structure settle, s.
+    pub settle_s: f64,
+    /// Channel capacity in messages (each up to [`BATCH_STEPS`] steps).
+    pub channel_batches: usize,
+}
+
+/// What a co-simulation measured about itself (the comparison is the recorder's).
+#[derive(Debug, Clone)]
+pub struct RunOutcome {
+    pub firmware: FirmwareReport,
+    pub steps_received: [u64; 4],
+    pub samples: u64,
+    pub simulated_s: f64,
+    pub wall_s: f64,
+    pub pacing: PacingStats,
+}
+
+/// Messages from the plant thread to the recorder.
+#[derive(Debug)]
+pub enum RecorderItem {
+    Move(Box<gcode::Move>, u32),
+    Sample(SampleRecord),
+}
+
+struct ChannelSink {
+    tx: crossbeam_channel::Sender<Vec<RecorderItem>>,
+    buf: Vec<RecorderItem>,
+    samples: u64,
+}
+
+const RECORDER_BATCH: usize = 4096;
+
+impl ChannelSink {
+    fn flush(&mut self) -> bool {
+        if self.buf.is_empty() {
+            return true;
+        }
+        let items = std::mem::replace(&mut self.buf, Vec::with_capacity(RECORDER_BATCH));
+        self.tx.send(items).is_ok()
+    }
+}
+
+impl SampleSink for ChannelSink {
+    fn sample(&mut self, s: SampleRecord) {
+        self.samples += 1;
+        self.buf.push(RecorderItem::Sample(s));
+        if self.buf.len() >= RECORDER_BATCH {
+            self.flush();
+        }
+    }
+    fn commanded_move(&mut self, mv: gcode::Move, line: u32) {
+        self.buf.push(RecorderItem::Move(Box::new(mv), line));
+    }
+}
+
+/// Run a program through firmware, actuators and structure; every sample goes to `recorder`
+/// on the calling thread. `progress` is told the input bytes consumed so far.
+pub fn run(
+    input: Box<dyn BufRead + Send>,
+    opts: RunOptions,
+    recorder: &mut Recorder,
+    mut progress: impl FnMut(u64),
+) -> anyhow::Result<RunOutcome> {
+    let started = Instant::now();
+    let (fw_tx, fw_rx) = crossbeam_channel::bounded::<FirmwareMessage>(opts.channel_batches);
+    let (rec_tx, rec_rx) = crossbeam_channel::bounded::<Vec<RecorderItem>>(16);
+    let bytes_read = Arc::new(AtomicU64::new(0));
+
+    std::thread::scope(|scope| -> anyhow::Result<RunOutcome> {
+        let fw_cfg = opts.firmware.clone();
+        let bytes = bytes_read.clone();
+        let firmware = std::thread::Builder::new()
+            .name("firmware".into())
+            .spawn_scoped(scope, move || {
+                firmware_stage::run_firmware(input, fw_cfg, fw_tx, bytes)
+            })?;
+
+        let plant_opts = opts.clone();
+        let plant = std::thread::Builder::new()
+            .name("plant".into())
+            .spawn_scoped(scope, move || plant_thread(plant_opts, fw_rx, rec_tx))?;
+
+        // Recorder: this thread.
+        let tick = crossbeam_channel::tick(std::time::Duration::from_millis(100));
+        loop {
+            crossbeam_channel::select! {
+                recv(rec_rx) -> msg => match msg {
+                    Ok(items) => recorder.consume(items)?,
+                    Err(_) => break,
+                },
+                recv(tick) -> _ => progress(bytes_read.load(Ordering::Relaxed)),
+            }
+        }
+        progress(bytes_read.load(Ordering::Relaxed));
+        firmware
+            .join()
+            .map_err(|_| anyhow::anyhow!("the firmware thread panicked"))?;
+        let mut outcome = plant
+            .join()
+            .map_err(|_| anyhow::anyhow!("the plant thread panicked"))??;
+        outcome.wall_s = started.elapsed().as_secs_f64();
+        Ok(outcome)
+    })
+}
+
+fn plant_thread(
+    opts: RunOptions,
+    rx: crossbeam_channel::Receiver<FirmwareMessage>,
+    tx: crossbeam_channel::Sender<Vec<RecorderItem>>,
+) -> anyhow::Result<RunOutcome> {
+    let cfg = opts.plant.clone();
+    let mut sink = ChannelSink {
+        tx,
+        buf: Vec::with_capacity(RECORDER_BATCH),
+        samples: 0,
+    };
+    let pacer = Pacer::new(opts.pace);
+    let outcome = match &opts.mechanism {
+        Some(spec) => {
+            let structure = FlexibleStructure::new(
+                spec,
+                cfg.dt_s,
+                (cfg.start_x_mm - cfg.origin_x_mm) * 1e-3,
+                (cfg.start_y_mm - cfg.origin_y_mm) * 1e-3,
+            )?;
+            drive(PlantStage::new(cfg, structure, pacer), &opts, rx, &mut sink)
+        }
+        None => drive(
+            PlantStage::new(cfg, RigidStructure, pacer),
+            &opts,
+            rx,
+            &mut sink,
+        ),
+    }?;
+    sink.flush();
+    Ok(outcome)
+}
+
+fn drive<S: Structure>(
+    mut stage: PlantStage<S>,
+    opts: &RunOptions,
+    rx: crossbeam_channel::Receiver<FirmwareMessage>,
+    sink: &mut ChannelSink,
+) -> anyhow::Result<RunOutcome> {
+    for msg in rx.iter() {
+        match msg {
+            FirmwareMessage::Batch(batch) => stage.consume(batch, sink)?,
+            FirmwareMessage::End(report) => {
+                let end_s = report.stats.print_time_s + opts.settle_s;
+                if report.error.is_none() {
+                    stage.finish(end_s, sink)?;
+                }
+                let simulated_s = stage.next_sample_s();
+                return Ok(RunOutcome {
+                    firmware: *report,
+                    steps_received: stage.steps_received(),
+                    samples: sink.samples,
+                    simulated_s,
+                    wall_s: 0.0,
+                    pacing: stage.pacer.stats(),
+                });
+            }
+        }
+    }
+    anyhow::bail!("the firmware thread ended without a report")
+}

@@ -1,0 +1,239 @@
+//! The plant thread's work: step events → actuators → structure → samples of every stage.
+//!
+//! Samples are taken on a fixed grid `t_k = k·dt`. A sample is computed only when every event
+//! before it is known (the *horizon*): the firmware delivers steps in non-decreasing tick order
+//! and a block before its steps, so a step at `t` (or a block starting at `t`) proves that all
+//! events before `t` have arrived. A step exactly at a sample instant counts after that sample.
+//! Nothing here depends on how the stream was cut into batches or when they arrived, which is
+//! why paced and free runs are bit-identical.
+
+use firmware_sim::{Direction, StepEvent};
+use plant::actuator::{ActuatorParams, NutState, StepperActuator};
+
+use super::batch::{Batch, MarkEvent};
+use super::planned::PlannedTrajectory;
+use super::structure::Structure;
+use super::{Pacer, SampleRecord};
+
+/// How the nuts follow the firmware.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NutModel {
+    /// Steps drive the stepper/leadscrew actuator model (quantised, with nut dynamics).
+    Stepped,
+    /// The nuts follow the planned trajectory exactly (no quantisation: the paper's
+    /// assumption), isolating the structural deviation.
+    Ideal,
+}
+
+/// Fixed parameters of the plant stage.
+#[derive(Debug, Clone)]
+pub struct PlantStageConfig {
+    pub dt_s: f64,
+    pub timer_hz: u32,
+    pub nut_model: NutModel,
+    pub actuator_x: ActuatorParams,
+    pub actuator_y: ActuatorParams,
+    /// Machine position of the structure's origin (lateral beam 1, node 1), mm.
+    pub origin_x_mm: f64,
+    pub origin_y_mm: f64,
+    /// Machine position at t = 0, mm (X, Y).
+    pub start_x_mm: f64,
+    pub start_y_mm: f64,
+}
+
+/// Where the plant stage hands its results.
+pub trait SampleSink {
+    fn sample(&mut self, s: SampleRecord);
+    fn commanded_move(&mut self, mv: gcode::Move, line: u32);
+}
+
+/// State of the plant thread between batches.
+pub struct PlantStage<S: Structure> {
+    cfg: PlantStageConfig,
+    structure: S,
+    nut_x: StepperActuator,
+    nut_y: StepperActuator,
+    planned: PlannedTrajectory,
+    /// Index of the next sample to compute.
+    k: u64,
+    steps_received: [u64; 4],
+    /// Machine minus logical offsets (X, Y) of the block running, mm.
+    offset_mm: (f64, f64),
+    line: u32,
+    depositing: bool,
+    prev_velocity_m_s: (f64, f64),
+    pub pacer: Pacer,
+}
+
+impl<S: Structure> std::fmt::Debug for PlantStage<S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("PlantStage")
+            .field("k", &self.k)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<S: Structure> PlantStage<S> {
+    pub fn new(cfg: PlantStageConfig, structure: S, pacer: Pacer) -> Self {
+        let nut_x = StepperActuator::new(cfg.actuator_x, cfg.start_x_mm * 1e-3, 0.0);
+        let nut_y = StepperActuator::new(cfg.actuator_y, cfg.start_y_mm * 1e-3, 0.0);
+        let planned = PlannedTrajectory::new(cfg.start_x_mm, cfg.start_y_mm);
+        Self {
+            cfg,
+            structure,
+            nut_x,
+            nut_y,
+            planned,
+            k: 0,
+            steps_received: [0; 4],
+            offset_mm: (0.0, 0.0),
+            line: 0,
+            depositing: false,
+            prev_velocity_m_s: (0.0, 0.0),
+            pacer,
+        }
+    }
+
+    /// Steps received per axis (X, Y, Z, E).
+    pub fn steps_received(&self) -> [u64; 4] {
+        self.steps_received
+    }
+
+    /// Instant of the next sample, s.
+    pub fn next_sample_s(&self) -> f64 {
+        self.k as f64 * self.cfg.dt_s
+    }
+
+    /// Consume one batch, computing every sample whose inputs are now complete.
+    pub fn consume(&mut self, batch: Batch, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        let mut marks = batch.marks.into_iter().peekable();
+        for (i, step) in batch.steps.iter().enumerate() {
+            while let Some(mark) = marks.next_if(|m| m.before_step <= i) {
+                self.mark(mark.event, out)?;
+            }
+            self.step(step, out)?;
+        }
+        for mark in marks {
+            self.mark(mark.event, out)?;
+        }
+        Ok(())
+    }
+
+    /// The program ended at `end_s`: compute samples up to and including it.
+    pub fn finish(&mut self, end_s: f64, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        while self.next_sample_s() <= end_s {
+            self.sample(out)?;
+        }
+        Ok(())
+    }
+
+    fn mark(&mut self, event: MarkEvent, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        match event {
+            MarkEvent::Move(mv, line) => out.commanded_move(*mv, line),
+            MarkEvent::Block(block) => {
+                // All steps before this block's start have arrived (minus one tick of rounding).
+                let tick_s = 1.0 / self.cfg.timer_hz as f64;
+                self.run_until(block.start_s - tick_s, out)?;
+                self.planned.push(*block);
+            }
+            MarkEvent::Dwell(dwell) => {
+                let tick_s = 1.0 / self.cfg.timer_hz as f64;
+                self.run_until(dwell.start_s - tick_s, out)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn step(&mut self, step: &StepEvent, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        let t_s = step.tick.as_seconds(self.cfg.timer_hz);
+        self.run_until(t_s, out)?;
+        let axis = step.axis.index();
+        self.steps_received[axis] += 1;
+        let positive = step.direction == Direction::Positive;
+        match axis {
+            0 => self.nut_x.step(t_s, positive),
+            1 => self.nut_y.step(t_s, positive),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Compute every sample strictly before `t_s`.
+    fn run_until(&mut self, t_s: f64, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        while self.next_sample_s() < t_s {
+            self.sample(out)?;
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, out: &mut impl SampleSink) -> anyhow::Result<()> {
+        let t_s = self.next_sample_s();
+        self.pacer.wait_for(t_s);
+        let plan = self.planned.state_at(t_s);
+        if let Some(b) = self.planned.current(t_s) {
+            let running = t_s < b.end_s();
+            self.offset_mm = (b.offset_mm[0], b.offset_mm[1]);
+            self.line = b.line;
+            self.depositing = running && b.deposits();
+        }
+        let (nx, ny) = match self.cfg.nut_model {
+            NutModel::Stepped => (self.nut_x.state_at(t_s), self.nut_y.state_at(t_s)),
+            NutModel::Ideal => (
+                NutState {
+                    position_m: plan.x_mm * 1e-3,
+                    velocity_m_s: plan.vx_mm_s * 1e-3,
+                    acceleration_m_s2: plan.ax_mm_s2 * 1e-3,
+                },
+                NutState {
+                    position_m: plan.y_mm * 1e-3,
+                    velocity_m_s: plan.vy_mm_s * 1e-3,
+                    acceleration_m_s2: plan.ay_mm_s2 * 1e-3,
+                },
+            ),
+        };
+        // Mean acceleration over the step (see `timestep`): momentum-exact at velocity jumps.
+        let dt_s = self.cfg.dt_s;
+        let mean_accel = |v_now: f64, v_prev: f64| (v_now - v_prev) / dt_s;
+        let (ax, ay) = if self.k == 0 {
+            (0.0, 0.0)
+        } else {
+            (
+                mean_accel(nx.velocity_m_s, self.prev_velocity_m_s.0),
+                mean_accel(ny.velocity_m_s, self.prev_velocity_m_s.1),
+            )
+        };
+        self.prev_velocity_m_s = (nx.velocity_m_s, ny.velocity_m_s);
+        let in_frame = |n: &NutState, origin_mm: f64, accel: f64| NutState {
+            position_m: n.position_m - origin_mm * 1e-3,
+            velocity_m_s: n.velocity_m_s,
+            acceleration_m_s2: accel,
+        };
+        let deflection = self.structure.advance(
+            t_s,
+            &in_frame(&nx, self.cfg.origin_x_mm, ax),
+            &in_frame(&ny, self.cfg.origin_y_mm, ay),
+        )?;
+        let (stepped_x, stepped_y) = match self.cfg.nut_model {
+            NutModel::Stepped => (
+                self.nut_x.commanded_m() * 1e3,
+                self.nut_y.commanded_m() * 1e3,
+            ),
+            NutModel::Ideal => (plan.x_mm, plan.y_mm),
+        };
+        let (ox, oy) = self.offset_mm;
+        out.sample(SampleRecord {
+            t_s,
+            planned: (plan.x_mm - ox, plan.y_mm - oy),
+            stepped: (stepped_x - ox, stepped_y - oy),
+            nut: (nx.position_m * 1e3 - ox, ny.position_m * 1e3 - oy),
+            head: (
+                (nx.position_m + deflection.x_m) * 1e3 - ox,
+                (ny.position_m + deflection.y_m) * 1e3 - oy,
+            ),
+            line: self.line,
+            depositing: self.depositing,
+        });
+        self.k += 1;
+        Ok(())
+    }
+}

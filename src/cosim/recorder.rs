@@ -1,0 +1,142 @@
+//! The recorder: samples → comparison with the commanded path, and the decimated trace.
+
+use std::collections::VecDeque;
+use std::io::Write;
+
+use crate::compare::{Comparison, ComparisonOptions, ComparisonOutput, Point, Sample};
+
+use super::{RecorderItem, SampleRecord};
+
+/// Columns of `trace.csv` (logical coordinates, mm; time s).
+pub const TRACE_HEADER: &str = "t_s,planned_x_mm,planned_y_mm,stepped_x_mm,stepped_y_mm,nut_x_mm,nut_y_mm,head_x_mm,head_y_mm,line,depositing";
+
+/// What the recorder keeps.
+#[derive(Debug, Clone)]
+pub struct RecorderOptions {
+    pub comparison: ComparisonOptions,
+    /// Write every n-th sample to the trace.
+    pub trace_every: u64,
+}
+
+/// Consumes the plant thread's output on the caller's thread.
+pub struct Recorder {
+    comparison: Comparison,
+    /// Moves pushed and not yet reached: (source line, comparison index).
+    pending: VecDeque<(u32, u64)>,
+    current_move: u64,
+    trace: Option<Box<dyn Write + Send>>,
+    trace_every: u64,
+    samples: u64,
+    last: Option<SampleRecord>,
+}
+
+impl std::fmt::Debug for Recorder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recorder")
+            .field("samples", &self.samples)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Recorder {
+    /// `trace`: where `trace.csv` goes (the header is written here), if anywhere.
+    pub fn new(
+        opts: RecorderOptions,
+        trace: Option<Box<dyn Write + Send>>,
+    ) -> anyhow::Result<Self> {
+        let mut trace = trace;
+        if let Some(w) = trace.as_mut() {
+            writeln!(w, "{TRACE_HEADER}")?;
+        }
+        Ok(Self {
+            comparison: Comparison::new(opts.comparison),
+            pending: VecDeque::new(),
+            current_move: 0,
+            trace,
+            trace_every: opts.trace_every.max(1),
+            samples: 0,
+            last: None,
+        })
+    }
+
+    pub fn consume(&mut self, items: Vec<RecorderItem>) -> anyhow::Result<()> {
+        for item in items {
+            match item {
+                RecorderItem::Move(mv, line) => {
+                    let index = self.comparison.push_move(&mv, line);
+                    self.pending.push_back((line, index));
+                }
+                RecorderItem::Sample(s) => self.sample(&s)?,
+            }
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, s: &SampleRecord) -> anyhow::Result<()> {
+        // Moves arrive in line order and at most one per line: the move being executed is the
+        // last one whose line is not after the running block's line.
+        while let Some(&(line, index)) = self.pending.front() {
+            if line > s.line {
+                break;
+            }
+            self.current_move = index;
+            self.pending.pop_front();
+        }
+        let p = |(x_mm, y_mm): (f64, f64)| Point { x_mm, y_mm };
+        self.comparison.push_sample(&Sample {
+            t_s: s.t_s,
+            commanded: None,
+            planned: p(s.planned),
+            stepped: p(s.stepped),
+            nut: p(s.nut),
+            head: p(s.head),
+            move_index: self.current_move,
+            line: s.line,
+            depositing: s.depositing,
+        });
+        if self.samples % self.trace_every == 0 {
+            if let Some(w) = self.trace.as_mut() {
+                write_row(w, s)?;
+            }
+        }
+        self.samples += 1;
+        self.last = Some(*s);
+        Ok(())
+    }
+
+    /// Samples recorded.
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// Flush the trace (including the last sample) and finish the comparison.
+    pub fn finish(mut self) -> anyhow::Result<ComparisonOutput> {
+        if let Some(mut w) = self.trace.take() {
+            if let Some(last) = self.last {
+                if (self.samples - 1) % self.trace_every != 0 {
+                    write_row(&mut w, &last)?;
+                }
+            }
+            w.flush()?;
+        }
+        Ok(self.comparison.finish())
+    }
+}
+
+fn write_row(w: &mut dyn Write, s: &SampleRecord) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "{:.6},{:.6},{:.6},{:.6},{:.6},{:.7},{:.7},{:.9},{:.9},{},{}",
+        s.t_s,
+        s.planned.0,
+        s.planned.1,
+        s.stepped.0,
+        s.stepped.1,
+        s.nut.0,
+        s.nut.1,
+        s.head.0,
+        s.head.1,
+        s.line,
+        u8::from(s.depositing)
+    )
+}

@@ -1,0 +1,139 @@
+//! `summary.json` of a run: input, machine, firmware and plant statistics, and the comparison.
+//!
+//! Field names are stable (see `docs/summary-schema.md`); every quantity carries its unit.
+
+use serde::Serialize;
+
+use crate::compare::ComparisonSummary;
+use crate::cosim::{DiagnosticsReport, PacingStats, RunOutcome};
+
+/// Steps per axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct AxisSteps {
+    pub x: u64,
+    pub y: u64,
+    pub z: u64,
+    pub e: u64,
+}
+
+impl From<[u64; 4]> for AxisSteps {
+    fn from(s: [u64; 4]) -> Self {
+        Self {
+            x: s[0],
+            y: s[1],
+            z: s[2],
+            e: s[3],
+        }
+    }
+}
+
+impl AxisSteps {
+    pub fn total(&self) -> u64 {
+        self.x + self.y + self.z + self.e
+    }
+}
+
+/// Late samples of a paced run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PacingSummary {
+    /// Requested simulated seconds per wall second; null when free-running.
+    pub pace: Option<f64>,
+    pub late_samples: u64,
+    pub worst_lateness_s: f64,
+}
+
+/// The whole summary of `stepflex run`.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunSummary {
+    pub stepflex_version: &'static str,
+    pub input: String,
+    pub machine: String,
+    /// `stepped` (firmware steps through the actuator model) or `ideal` (nuts follow the plan).
+    pub nut_model: &'static str,
+    /// `flexible` (the plant) or `rigid` (head = nut).
+    pub structure: &'static str,
+    pub elements_per_beam: u32,
+    pub moves: u64,
+    pub blocks: u64,
+    pub arcs: u64,
+    pub chords: u64,
+    /// Blocks whose feed was lowered to respect an axis velocity or step-rate limit.
+    pub clamped_blocks: u64,
+    pub step_rate_clamped_blocks: u64,
+    /// Planned duration of the program, s.
+    pub print_time_s: f64,
+    /// Simulated duration (print time plus settling), s.
+    pub simulated_s: f64,
+    /// Every step emitted by the firmware, per axis.
+    pub steps: AxisSteps,
+    /// Steps put on the firmware → plant channel and taken off it (must be equal).
+    pub steps_sent: u64,
+    pub steps_received: u64,
+    /// Plant time step, s, and why it was chosen.
+    pub dt_s: f64,
+    pub dt_reason: String,
+    pub samples: u64,
+    pub wall_s: f64,
+    /// Simulated seconds per wall second.
+    pub realtime_factor: f64,
+    /// Steps through the channel per wall second.
+    pub steps_per_s: f64,
+    pub pacing: PacingSummary,
+    pub gcode: DiagnosticsReport,
+    /// The comparison with the commanded path (contour errors, budget, worst places...).
+    #[serde(flatten)]
+    pub comparison: ComparisonSummary,
+}
+
+/// Facts about the run's set-up that the outcome does not carry.
+#[derive(Debug, Clone)]
+pub struct RunSetup {
+    pub input: String,
+    pub machine: String,
+    pub nut_model: &'static str,
+    pub structure: &'static str,
+    pub elements_per_beam: u32,
+    pub dt_s: f64,
+    pub dt_reason: String,
+    pub pace: Option<f64>,
+}
+
+impl RunSummary {
+    pub fn new(setup: RunSetup, outcome: &RunOutcome, comparison: ComparisonSummary) -> Self {
+        let fw = &outcome.firmware;
+        let steps_received: u64 = outcome.steps_received.iter().sum();
+        let pacing: PacingStats = outcome.pacing;
+        Self {
+            stepflex_version: env!("CARGO_PKG_VERSION"),
+            input: setup.input,
+            machine: setup.machine,
+            nut_model: setup.nut_model,
+            structure: setup.structure,
+            elements_per_beam: setup.elements_per_beam,
+            moves: fw.moves,
+            blocks: fw.stats.blocks,
+            arcs: fw.stats.arcs,
+            chords: fw.stats.chords,
+            clamped_blocks: fw.stats.clamped_blocks,
+            step_rate_clamped_blocks: fw.stats.step_rate_clamped_blocks,
+            print_time_s: fw.stats.print_time_s,
+            simulated_s: outcome.simulated_s,
+            steps: AxisSteps::from(fw.stats.steps),
+            steps_sent: fw.steps_sent,
+            steps_received,
+            dt_s: setup.dt_s,
+            dt_reason: setup.dt_reason,
+            samples: outcome.samples,
+            wall_s: outcome.wall_s,
+            realtime_factor: outcome.simulated_s / outcome.wall_s.max(1e-9),
+            steps_per_s: steps_received as f64 / outcome.wall_s.max(1e-9),
+            pacing: PacingSummary {
+                pace: setup.pace,
+                late_samples: pacing.late_samples,
+                worst_lateness_s: pacing.worst_lateness_s,
+            },
+            gcode: fw.diagnostics.clone(),
+            comparison,
+        }
+    }
+}
