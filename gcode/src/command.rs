@@ -132,30 +132,50 @@ pub enum LimitChange {
 pub enum CommandKind {
     Move(Move),
     /// G4: wait with the machine at rest.
-    Dwell { duration_s: f64 },
+    Dwell {
+        duration_s: f64,
+    },
     /// G92: the logical position becomes `position` (axes not named keep their value); no motion.
-    SetPosition { position: Position, axes: AxisMask },
+    SetPosition {
+        position: Position,
+        axes: AxisMask,
+    },
     /// G28: home the named axes (all when none is named). `position` is the logical position
     /// after homing (0 on homed axes).
-    Home { axes: AxisMask, position: Position },
+    Home {
+        axes: AxisMask,
+        position: Position,
+    },
     /// M201/M203/M204/M205/SET_VELOCITY_LIMIT.
     Limits(LimitChange),
     /// M220 S: feed override, percent.
-    FeedOverride { percent: f64 },
+    FeedOverride {
+        percent: f64,
+    },
     /// M221 S: flow (extrusion) override, percent.
-    FlowOverride { percent: f64 },
+    FlowOverride {
+        percent: f64,
+    },
     /// T: tool selection.
-    ToolChange { tool: u32 },
+    ToolChange {
+        tool: u32,
+    },
     /// A recognised command with no motion effect (temperatures, fans, M-codes such as M104,
     /// M106, M117, extended commands such as EXCLUDE_OBJECT_START): kept and counted.
-    NonMotion { code: Code },
+    NonMotion {
+        code: Code,
+    },
 }
 
 /// A command's identity for counting and reporting: a letter and number (`M104`, `G29`), or
 /// an extended command name truncated to [`FEATURE_CAPACITY`] bytes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Code {
-    Word { letter: u8, number: u32, subcode: Option<u8> },
+    Word {
+        letter: u8,
+        number: u32,
+        subcode: Option<u8>,
+    },
     Extended(String<FEATURE_CAPACITY>),
 }
 

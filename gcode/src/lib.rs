@@ -1,9 +1,42 @@
 //! G-code front end: line tokenizer and modal interpreter.
 //!
-//! The core is `no_std` and allocation-free; the `std` feature adds a streaming reader over any
-//! `BufRead`.
+//! The core is `no_std` and allocation-free: [`tokenize`] splits one line into words,
+//! [`Interpreter::interpret_line`] turns one line into [`Command`]s with typed [`Error`]s and
+//! [`Warning`]s. The `std` feature adds [`CommandReader`], a streaming reader over any
+//! `BufRead` in constant memory, and [`Summary`], the statistics `stepflex inspect` prints.
+//!
+//! ```
+//! use gcode::{Interpreter, LineOutput, Options, CommandKind};
+//! let mut interp = Interpreter::new(Options::default());
+//! let mut out = LineOutput::default();
+//! interp.interpret_line(b"G1 X10 Y5 F600", 1, &mut out).unwrap();
+//! assert!(matches!(&out.commands[0].kind, CommandKind::Move(m) if m.to.x_mm == 10.0));
+//! ```
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod annotation;
+pub mod arc;
+mod codes;
 pub mod command;
+pub mod diagnostic;
+pub mod interpreter;
+#[cfg_attr(feature = "std", allow(dead_code))]
+mod nostd_math;
+pub mod number;
+pub mod options;
+#[cfg(feature = "std")]
+pub mod reader;
+#[cfg(feature = "std")]
+pub mod summary;
+pub mod tokenizer;
 
 pub use command::*;
+pub use diagnostic::{Error, ErrorCode, Warning, WarningCode};
+pub use interpreter::{Interpreter, LineOutput, MAX_COMMANDS_PER_LINE};
+pub use number::parse_decimal;
+pub use options::{EMode, Options, Strictness};
+#[cfg(feature = "std")]
+pub use reader::{CodeCounts, CommandReader, Diagnostics};
+#[cfg(feature = "std")]
+pub use summary::Summary;
+pub use tokenizer::{tokenize, Tokens, Word};

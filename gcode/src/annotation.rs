@@ -1,0 +1,110 @@
+//! Slicer annotations in `;` comments: feature type and layer changes.
+//!
+//! | slicer | feature | layer |
+//! |---|---|---|
+//! | Cura, PrusaSlicer, OrcaSlicer, ideaMaker, MatterSlice | `;TYPE:Outer wall` | `;LAYER:3`, `;LAYER_CHANGE` |
+//! | Bambu Studio | `; FEATURE: Outer wall` | `; CHANGE_LAYER` |
+//! | Simplify3D | `; outer perimeter`, `; feature infill` | `; layer 3, Z = 0.750` |
+//! | others | | `;Z:0.6` (only when the file has no other layer marker) |
+
+/// What one comment says about the program.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Annotation<'a> {
+    /// The following moves belong to this feature (`Outer wall`).
+    Feature(&'a [u8]),
+    /// A new layer starts.
+    LayerChange,
+    /// A `;Z:` height marker: a layer change only for files with no other layer marker.
+    LayerHeight,
+}
+
+/// Simplify3D writes its feature names as bare comments.
+const SIMPLIFY3D_FEATURES: &[&[u8]] = &[
+    b"outer perimeter",
+    b"inner perimeter",
+    b"solid layer",
+    b"infill",
+    b"gap fill",
+    b"bridge",
+    b"skirt",
+    b"support",
+    b"dense support",
+    b"prime pillar",
+    b"ooze shield",
+    b"raft",
+];
+
+/// Reads the annotation in a comment's text (the bytes after `;`), if it holds one.
+pub fn parse_annotation(comment: &[u8]) -> Option<Annotation<'_>> {
+    let text = comment.trim_ascii();
+    if let Some(rest) = strip(text, b"TYPE:").or_else(|| strip(text, b"FEATURE:")) {
+        return Some(Annotation::Feature(rest.trim_ascii()));
+    }
+    if let Some(rest) = strip(text, b"feature ") {
+        return Some(Annotation::Feature(rest.trim_ascii()));
+    }
+    if let Some(rest) = strip(text, b"LAYER:") {
+        let rest = rest.trim_ascii_start();
+        return match rest.first() {
+            Some(c) if c.is_ascii_digit() || *c == b'-' => Some(Annotation::LayerChange),
+            _ => None,
+        };
+    }
+    if text == b"LAYER_CHANGE" || text == b"CHANGE_LAYER" {
+        return Some(Annotation::LayerChange);
+    }
+    if let Some(rest) = strip(text, b"layer ") {
+        return match rest.first() {
+            Some(c) if c.is_ascii_digit() => Some(Annotation::LayerChange),
+            _ => None,
+        };
+    }
+    if strip(text, b"Z:").is_some() {
+        return Some(Annotation::LayerHeight);
+    }
+    if SIMPLIFY3D_FEATURES.contains(&text) {
+        return Some(Annotation::Feature(text));
+    }
+    None
+}
+
+fn strip<'a>(text: &'a [u8], prefix: &[u8]) -> Option<&'a [u8]> {
+    text.strip_prefix(prefix)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Annotation::*;
+
+    #[test]
+    fn slicer_forms() {
+        let cases: &[(&[u8], Option<Annotation<'_>>)] = &[
+            (b"TYPE:Outer wall", Some(Feature(b"Outer wall"))),
+            (b" TYPE:FILL\r", Some(Feature(b"FILL"))),
+            (b" FEATURE: Inner wall", Some(Feature(b"Inner wall"))),
+            (b" feature infill", Some(Feature(b"infill"))),
+            (b" outer perimeter", Some(Feature(b"outer perimeter"))),
+            (b"LAYER:0", Some(LayerChange)),
+            (b"LAYER:-2", Some(LayerChange)),
+            (b" LAYER:12", Some(LayerChange)),
+            (b"LAYER_COUNT:25", None),
+            (b"LAYER_CHANGE", Some(LayerChange)),
+            (b"BEFORE_LAYER_CHANGE", None),
+            (b" CHANGE_LAYER", Some(LayerChange)),
+            (b" layer 3, Z = 0.750", Some(LayerChange)),
+            (b" layer end", None),
+            (b"Z:0.6", Some(LayerHeight)),
+            (b" LAYER_HEIGHT: 0.2", None),
+            (b"Generated with Cura", None),
+        ];
+        for (text, expected) in cases {
+            assert_eq!(
+                parse_annotation(text),
+                *expected,
+                "{:?}",
+                core::str::from_utf8(text)
+            );
+        }
+    }
+}

@@ -1,0 +1,303 @@
+//! Typed errors and warnings: line, column, a stable code and a message a person understands.
+//!
+//! Codes are stable: their numbers (`ErrorCode::number`, `WarningCode::number`) and names
+//! (`ErrorCode::name`) may be relied on by other tools, new codes only get new numbers.
+
+use core::fmt;
+
+/// What went wrong on a line. The numeric value (`E001`...) is stable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[non_exhaustive]
+pub enum ErrorCode {
+    /// A word letter is not followed by a valid number (`X-`, `X1.2.3`, `G` alone).
+    BadNumber = 1,
+    /// A byte where a word letter was expected is not a letter (`#`, `@`, NUL, non-ASCII).
+    UnknownWordLetter = 2,
+    /// G2/G3 with I/J whose radius at the start and the end differ beyond the tolerance.
+    ArcRadiusMismatch = 3,
+    /// G2/G3 with neither I/J nor R.
+    ArcNoCenter = 4,
+    /// G2/G3 R form whose end is farther than the diameter 2|R| from the start.
+    ArcEndTooFar = 5,
+    /// G2/G3 R form with the end on the start (a full circle has no R form).
+    ArcDegenerate = 6,
+    /// A move before any F word set the feed rate.
+    FeedMissing = 7,
+    /// G20/G21 switching units after moves were made in the other unit.
+    UnitsMixed = 8,
+    /// A value outside its allowed range (feed ≤ 0, negative dwell, huge code number...).
+    NumberOutOfRange = 9,
+    /// The line is longer than `Options::max_line_bytes`.
+    LineTooLong = 10,
+    /// The `*` checksum differs from the XOR of the bytes before it.
+    ChecksumMismatch = 11,
+    /// G18/G19 (XZ/YZ plane): only the XY plane (G17) is supported.
+    UnsupportedPlane = 12,
+    /// More words on one line than the interpreter holds (`MAX_WORDS`).
+    TooManyWords = 13,
+    /// More commands on one line than the interpreter holds (`MAX_COMMANDS_PER_LINE`).
+    TooManyCommands = 14,
+    /// Reading the input failed (I/O error; the reader keeps the `std::io::Error`).
+    Io = 15,
+}
+
+impl ErrorCode {
+    /// Stable number of the code (`E003` is 3).
+    pub fn number(self) -> u16 {
+        self as u16
+    }
+
+    /// Stable snake_case name of the code, as written in JSON reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            ErrorCode::BadNumber => "bad_number",
+            ErrorCode::UnknownWordLetter => "unknown_word_letter",
+            ErrorCode::ArcRadiusMismatch => "arc_radius_mismatch",
+            ErrorCode::ArcNoCenter => "arc_no_center",
+            ErrorCode::ArcEndTooFar => "arc_end_too_far",
+            ErrorCode::ArcDegenerate => "arc_degenerate",
+            ErrorCode::FeedMissing => "feed_missing",
+            ErrorCode::UnitsMixed => "units_mixed",
+            ErrorCode::NumberOutOfRange => "number_out_of_range",
+            ErrorCode::LineTooLong => "line_too_long",
+            ErrorCode::ChecksumMismatch => "checksum_mismatch",
+            ErrorCode::UnsupportedPlane => "unsupported_plane",
+            ErrorCode::TooManyWords => "too_many_words",
+            ErrorCode::TooManyCommands => "too_many_commands",
+            ErrorCode::Io => "io",
+        }
+    }
+}
+
+/// A G-code error: where it is, what it is, and the facts needed to explain it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Error {
+    /// 1-based source line.
+    pub line: u32,
+    /// 1-based byte column of the offending word (0 when it concerns the whole line).
+    pub column: u32,
+    pub code: ErrorCode,
+    /// The word letter concerned, uppercase (`b'X'`), or the offending byte for
+    /// [`ErrorCode::UnknownWordLetter`].
+    pub letter: Option<u8>,
+    /// The offending value (radius difference, checksum found, line length...).
+    pub value: Option<f64>,
+    /// The limit or expected value it was compared with (tolerance, computed checksum...).
+    pub limit: Option<f64>,
+}
+
+impl Error {
+    /// An error with no facts beyond its place and code.
+    pub fn new(line: u32, column: u32, code: ErrorCode) -> Self {
+        Error {
+            line,
+            column,
+            code,
+            letter: None,
+            value: None,
+            limit: None,
+        }
+    }
+
+    pub(crate) fn letter(mut self, letter: u8) -> Self {
+        self.letter = Some(letter);
+        self
+    }
+
+    pub(crate) fn value(mut self, value: f64) -> Self {
+        self.value = Some(value);
+        self
+    }
+
+    pub(crate) fn limit(mut self, limit: f64) -> Self {
+        self.limit = Some(limit);
+        self
+    }
+}
+
+/// Writes a letter or byte readably: `X`, or `0x00` for a non-printable byte.
+struct Byte(u8);
+
+impl fmt::Display for Byte {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_ascii_graphic() {
+            write!(f, "'{}'", self.0 as char)
+        } else {
+            write!(f, "byte 0x{:02X}", self.0)
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "line {}, column {}: ", self.line, self.column)?;
+        let letter = Byte(self.letter.unwrap_or(b'?'));
+        let value = self.value.unwrap_or(f64::NAN);
+        let limit = self.limit.unwrap_or(f64::NAN);
+        match self.code {
+            ErrorCode::BadNumber => write!(f, "word {letter} needs a number here"),
+            ErrorCode::UnknownWordLetter => {
+                write!(f, "{letter} is not a G-code word letter")
+            }
+            ErrorCode::ArcRadiusMismatch => write!(
+                f,
+                "arc radius differs by {value:.4} mm between start and end (tolerance {limit:.4} mm)"
+            ),
+            ErrorCode::ArcNoCenter => write!(f, "arc has no centre: give I/J or R"),
+            ErrorCode::ArcEndTooFar => write!(
+                f,
+                "R arc end is {value:.4} mm from the start, farther than the diameter {limit:.4} mm"
+            ),
+            ErrorCode::ArcDegenerate => {
+                write!(f, "R arc ends where it starts: a full circle needs I/J")
+            }
+            ErrorCode::FeedMissing => {
+                write!(f, "move before any feed rate was set (add an F word)")
+            }
+            ErrorCode::UnitsMixed => write!(
+                f,
+                "units switched (G20/G21) after moves in the other unit; inch and mm mixed"
+            ),
+            ErrorCode::NumberOutOfRange => match self.limit {
+                Some(_) => write!(f, "{letter}{value} is out of range (limit {limit})"),
+                None => write!(f, "{letter}{value} is out of range"),
+            },
+            ErrorCode::LineTooLong => {
+                write!(f, "line longer than {limit} bytes")
+            }
+            ErrorCode::ChecksumMismatch => write!(
+                f,
+                "checksum *{value} does not match the line (XOR of the bytes before '*' is {limit})"
+            ),
+            ErrorCode::UnsupportedPlane => write!(
+                f,
+                "G18/G19 (XZ/YZ arc plane) is not supported; only G17 (XY) arcs are"
+            ),
+            ErrorCode::TooManyWords => write!(f, "too many words on one line (at most {limit})"),
+            ErrorCode::TooManyCommands => {
+                write!(f, "too many commands on one line (at most {limit})")
+            }
+            ErrorCode::Io => write!(f, "input could not be read"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for Error {}
+
+/// Something suspicious that does not stop interpretation. The numeric value is stable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+#[non_exhaustive]
+pub enum WarningCode {
+    /// A G or M code this interpreter does not know; kept as a non-motion command.
+    UnknownCode = 1,
+    /// The file never states M82/M83 and its E values look like the other E mode.
+    EModeSuspect = 2,
+    /// Words with no command to act on (`S900` alone, `X10` before any motion mode).
+    WordsWithoutCommand = 3,
+    /// A `(` comment that is never closed; the rest of the line was taken as comment.
+    UnclosedComment = 4,
+    /// Lenient mode: an R arc whose end is farther than 2|R| was taken as a half circle on its
+    /// chord, as Marlin does (strict mode reports [`ErrorCode::ArcEndTooFar`]).
+    ArcEndTooFar = 5,
+}
+
+impl WarningCode {
+    /// Stable number of the code (`W001` is 1).
+    pub fn number(self) -> u16 {
+        self as u16
+    }
+
+    /// Stable snake_case name of the code, as written in JSON reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            WarningCode::UnknownCode => "unknown_code",
+            WarningCode::EModeSuspect => "e_mode_suspect",
+            WarningCode::WordsWithoutCommand => "words_without_command",
+            WarningCode::UnclosedComment => "unclosed_comment",
+            WarningCode::ArcEndTooFar => "arc_end_too_far",
+        }
+    }
+}
+
+/// A G-code warning: where, what, and the facts needed to explain it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Warning {
+    /// 1-based source line.
+    pub line: u32,
+    /// 1-based byte column (0 when it concerns the whole line).
+    pub column: u32,
+    pub code: WarningCode,
+    /// [`WarningCode::UnknownCode`]: the code's letter, number and subcode (`G`, 5, None).
+    pub letter: Option<u8>,
+    pub number: Option<u32>,
+    pub subcode: Option<u8>,
+    /// [`WarningCode::EModeSuspect`]: true when the values look relative (absolute assumed).
+    pub looks_relative: bool,
+    /// [`WarningCode::ArcEndTooFar`]: the chord and the diameter 2|R|, mm.
+    pub value: Option<f64>,
+    pub limit: Option<f64>,
+}
+
+impl Warning {
+    pub(crate) fn new(line: u32, column: u32, code: WarningCode) -> Self {
+        Warning {
+            line,
+            column,
+            code,
+            letter: None,
+            number: None,
+            subcode: None,
+            looks_relative: false,
+            value: None,
+            limit: None,
+        }
+    }
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "line {}, column {}: ", self.line, self.column)?;
+        match self.code {
+            WarningCode::UnknownCode => {
+                write!(f, "unknown code {}", self.letter.unwrap_or(b'?') as char)?;
+                write!(f, "{}", self.number.unwrap_or(0))?;
+                if let Some(sub) = self.subcode {
+                    write!(f, ".{sub}")?;
+                }
+                write!(f, " (kept as a non-motion command, not interpreted)")
+            }
+            WarningCode::EModeSuspect => {
+                if self.looks_relative {
+                    write!(
+                        f,
+                        "E values look relative (M83) but the file never states M82/M83; \
+                         absolute E was assumed"
+                    )
+                } else {
+                    write!(
+                        f,
+                        "E values look absolute (M82) but the file never states M82/M83; \
+                         relative E was assumed"
+                    )
+                }
+            }
+            WarningCode::WordsWithoutCommand => {
+                write!(f, "words with no command to act on were ignored")
+            }
+            WarningCode::UnclosedComment => {
+                write!(
+                    f,
+                    "'(' comment is not closed; the rest of the line is a comment"
+                )
+            }
+            WarningCode::ArcEndTooFar => write!(
+                f,
+                "R arc end is {:.4} mm from the start, farther than the diameter {:.4} mm; \
+                 taken as a half circle on the chord (as Marlin does)",
+                self.value.unwrap_or(f64::NAN),
+                self.limit.unwrap_or(f64::NAN)
+            ),
+        }
+    }
+}

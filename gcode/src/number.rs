@@ -1,0 +1,167 @@
+//! Decimal number parsing for G-code words: bytes to correctly rounded `f64`, no allocation.
+//!
+//! G-code numbers are plain decimals: an optional sign, digits, an optional point and more
+//! digits (`10`, `-2.5`, `.5`, `-0.`, `+1`, `100.`). There is no exponent: `E` is the extruder
+//! axis, so `X1E5` is two words.
+//!
+//! # Algorithm
+//! The digits are accumulated into a `u64` mantissa `m` (up to 19 significant digits) with a
+//! decimal exponent `k`, so that the value is `m · 10^k`. When `m ≤ 2^53` and `|k| ≤ 22`
+//! both `m` and `10^|k|` are exact `f64`s, and one IEEE multiplication or division of two exact
+//! operands is correctly rounded (Clinger 1990, "How to read floating point numbers
+//! accurately", the fast path). Every number a slicer writes (at most 15 significant digits)
+//! takes this path. Anything else (more than 15–16 significant digits) is handed to
+//! `core`'s `f64::from_str` on the same, already validated ASCII bytes, which is also correctly
+//! rounded; it runs on the number's few bytes, never on the whole line.
+
+/// Exact powers of ten representable in `f64` (10^0 ..= 10^22).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Largest mantissa for which `m as f64` is exact.
+const MAX_EXACT_MANTISSA: u64 = 1 << 53;
+
+/// Significant digits kept in the `u64` mantissa (10^19 < 2^64).
+const MAX_MANTISSA_DIGITS: u32 = 19;
+
+/// Parses a decimal number at the start of `bytes`.
+///
+/// Returns the value and the number of bytes consumed, or `None` when `bytes` does not start
+/// with a number (no digit before or after the optional point: `-`, `.`, `+.`).
+pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
+    let mut i = 0;
+    let negative = match bytes.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mantissa: u64 = 0;
+    let mut significant: u32 = 0;
+    let mut exponent: i32 = 0;
+    let mut digits = 0usize;
+    let mut truncated = false;
+
+    // Integer part.
+    while let Some(&b) = bytes.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        digits += 1;
+        if significant < MAX_MANTISSA_DIGITS {
+            mantissa = mantissa * 10 + u64::from(d);
+            if mantissa != 0 {
+                significant += 1;
+            }
+        } else {
+            // Digit dropped from the mantissa: the value scales up by ten.
+            truncated |= d != 0;
+            exponent = exponent.saturating_add(1);
+        }
+        i += 1;
+    }
+    // Fraction part.
+    if bytes.get(i) == Some(&b'.') {
+        i += 1;
+        while let Some(&b) = bytes.get(i) {
+            let d = b.wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            digits += 1;
+            if significant < MAX_MANTISSA_DIGITS {
+                mantissa = mantissa * 10 + u64::from(d);
+                if mantissa != 0 {
+                    significant += 1;
+                }
+                exponent = exponent.saturating_sub(1);
+            } else {
+                truncated |= d != 0;
+            }
+            i += 1;
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+
+    let magnitude = if !truncated && mantissa <= MAX_EXACT_MANTISSA && exponent.unsigned_abs() <= 22
+    {
+        let m = mantissa as f64;
+        if exponent >= 0 {
+            m * POW10[exponent as usize]
+        } else {
+            m / POW10[exponent.unsigned_abs() as usize]
+        }
+    } else {
+        slow_path(&bytes[..i])?.abs()
+    };
+    Some((if negative { -magnitude } else { magnitude }, i))
+}
+
+/// Correctly rounded conversion of a validated `[+-]digits[.digits]` slice by `core`.
+fn slow_path(number: &[u8]) -> Option<f64> {
+    // The slice holds only ASCII sign, digits and one point, so it is valid UTF-8; `core`
+    // rejects a bare trailing point on some versions, so the forms are normalised first.
+    let text = core::str::from_utf8(number).ok()?;
+    let text = text.strip_prefix('+').unwrap_or(text);
+    let text = text.strip_suffix('.').unwrap_or(text);
+    text.parse::<f64>().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(s: &str) -> Option<(f64, usize)> {
+        parse_decimal(s.as_bytes())
+    }
+
+    #[test]
+    fn forms() {
+        assert_eq!(parse("10"), Some((10.0, 2)));
+        assert_eq!(parse("-2.5Y"), Some((-2.5, 4)));
+        assert_eq!(parse(".5"), Some((0.5, 2)));
+        assert_eq!(parse("+1"), Some((1.0, 2)));
+        assert_eq!(parse("100."), Some((100.0, 4)));
+        let (z, n) = parse("-0.").unwrap();
+        assert_eq!((z, n), (0.0, 3));
+        assert!(z.is_sign_negative());
+        assert_eq!(parse("1.2.3"), Some((1.2, 3)));
+        assert_eq!(parse("5E3"), Some((5.0, 1)));
+    }
+
+    #[test]
+    fn not_numbers() {
+        assert_eq!(parse(""), None);
+        assert_eq!(parse("-"), None);
+        assert_eq!(parse("."), None);
+        assert_eq!(parse("+."), None);
+        assert_eq!(parse("X1"), None);
+    }
+
+    #[test]
+    fn long_numbers_take_the_slow_path_and_stay_exact() {
+        for s in [
+            "123456789012345678901234567890",
+            "0.1234567890123456789012345",
+            "9007199254740993",
+            "-0.000000000000000000000000000001",
+            "12345678901234567890.5",
+            "1.",
+        ] {
+            let (v, n) = parse(s).unwrap();
+            assert_eq!(n, s.len());
+            let expected: f64 = s.trim_end_matches('.').parse().unwrap();
+            assert_eq!(v.to_bits(), expected.to_bits(), "{s}");
+        }
+    }
+}

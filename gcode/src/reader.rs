@@ -1,0 +1,348 @@
+//! Streaming reader (std): any `BufRead` to a `Command` iterator in constant memory.
+//!
+//! Lines are read into one reused buffer through `Take`, so at most `max_line_bytes + 2`
+//! bytes of a line are ever held: a longer line (even 1 GB without a newline) is skipped
+//! chunk by chunk from the `BufRead`'s own buffer and reported as
+//! [`ErrorCode::LineTooLong`]. Line ends may be LF, CRLF or mixed; the last line needs none.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::{self, BufRead, Read};
+
+use crate::command::{Code, Command};
+use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
+use crate::interpreter::{Interpreter, LineOutput};
+use crate::options::{Options, Strictness};
+
+/// Errors and warnings seen so far: counts, counts by code, and the first examples.
+#[derive(Debug, Clone, Default)]
+pub struct Diagnostics {
+    pub errors: u64,
+    pub warnings: u64,
+    /// The first `Options::max_examples` errors, in file order.
+    pub error_examples: Vec<Error>,
+    /// The first `Options::max_examples` warnings, in file order.
+    pub warning_examples: Vec<Warning>,
+    pub errors_by_code: BTreeMap<ErrorCode, u64>,
+    pub warnings_by_code: BTreeMap<WarningCode, u64>,
+    max_examples: usize,
+}
+
+impl Diagnostics {
+    fn new(max_examples: usize) -> Self {
+        Diagnostics {
+            max_examples,
+            ..Diagnostics::default()
+        }
+    }
+
+    fn error(&mut self, e: Error) {
+        self.errors += 1;
+        *self.errors_by_code.entry(e.code).or_default() += 1;
+        if self.error_examples.len() < self.max_examples {
+            self.error_examples.push(e);
+        }
+    }
+
+    fn warning(&mut self, w: Warning) {
+        self.warnings += 1;
+        *self.warnings_by_code.entry(w.code).or_default() += 1;
+        if self.warning_examples.len() < self.max_examples {
+            self.warning_examples.push(w);
+        }
+    }
+}
+
+/// A command code as counted: `G1`, `M104`, `G29.1`, `T0`, `SET_VELOCITY_LIMIT`.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum CodeKey {
+    Word {
+        letter: u8,
+        number: u32,
+        subcode: Option<u8>,
+    },
+    Extended(String),
+}
+
+impl fmt::Display for CodeKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CodeKey::Word {
+                letter,
+                number,
+                subcode,
+            } => {
+                write!(f, "{}{}", *letter as char, number)?;
+                if let Some(s) = subcode {
+                    write!(f, ".{s}")?;
+                }
+                Ok(())
+            }
+            CodeKey::Extended(name) => f.write_str(name),
+        }
+    }
+}
+
+/// Letters counted in the flat table, and how many numbers each covers.
+const FAST_LETTERS: [u8; 3] = [b'G', b'M', b'T'];
+const FAST_NUMBERS: usize = 1024;
+
+/// How many times each command code appeared (modal codes such as `G90` included).
+#[derive(Debug, Clone)]
+pub struct CodeCounts {
+    /// `G`/`M`/`T` with number below `FAST_NUMBERS` and no subcode: a flat table, no hashing.
+    fast: Vec<u64>,
+    other: BTreeMap<CodeKey, u64>,
+}
+
+impl Default for CodeCounts {
+    fn default() -> Self {
+        CodeCounts {
+            fast: vec![0; FAST_LETTERS.len() * FAST_NUMBERS],
+            other: BTreeMap::new(),
+        }
+    }
+}
+
+impl CodeCounts {
+    pub fn add(&mut self, code: &Code) {
+        match code {
+            Code::Word {
+                letter,
+                number,
+                subcode: None,
+            } if (*number as usize) < FAST_NUMBERS => {
+                if let Some(slot) = FAST_LETTERS.iter().position(|l| l == letter) {
+                    self.fast[slot * FAST_NUMBERS + *number as usize] += 1;
+                    return;
+                }
+                let key = CodeKey::Word {
+                    letter: *letter,
+                    number: *number,
+                    subcode: None,
+                };
+                *self.other.entry(key).or_default() += 1;
+            }
+            Code::Word {
+                letter,
+                number,
+                subcode,
+            } => {
+                let key = CodeKey::Word {
+                    letter: *letter,
+                    number: *number,
+                    subcode: *subcode,
+                };
+                *self.other.entry(key).or_default() += 1;
+            }
+            Code::Extended(name) => {
+                *self
+                    .other
+                    .entry(CodeKey::Extended(name.as_str().to_owned()))
+                    .or_default() += 1;
+            }
+        }
+    }
+
+    /// Every code seen with its count, sorted (`G0`, `G1`, ..., `M104`, ..., extended names).
+    pub fn to_map(&self) -> BTreeMap<CodeKey, u64> {
+        let mut map = self.other.clone();
+        for (slot, letter) in FAST_LETTERS.iter().enumerate() {
+            for number in 0..FAST_NUMBERS {
+                let n = self.fast[slot * FAST_NUMBERS + number];
+                if n > 0 {
+                    let key = CodeKey::Word {
+                        letter: *letter,
+                        number: number as u32,
+                        subcode: None,
+                    };
+                    map.insert(key, n);
+                }
+            }
+        }
+        map
+    }
+
+    /// Total number of command codes.
+    pub fn total(&self) -> u64 {
+        self.fast.iter().sum::<u64>() + self.other.values().sum::<u64>()
+    }
+}
+
+/// Streams the commands of a G-code program from any `BufRead`.
+///
+/// In [`Strictness::Strict`] mode the first error is returned and iteration ends; in
+/// [`Strictness::Lenient`] mode erroneous lines are skipped and recorded in
+/// [`CommandReader::diagnostics`]. An I/O error is returned as [`ErrorCode::Io`] and ends the
+/// iteration in either mode ([`CommandReader::io_error`] keeps it).
+#[derive(Debug)]
+pub struct CommandReader<R: BufRead> {
+    reader: R,
+    interpreter: Interpreter,
+    strict: bool,
+    buf: Vec<u8>,
+    /// The current line's commands, reversed so that `pop` yields them in order.
+    out: LineOutput,
+    lines: u32,
+    bytes: u64,
+    done: bool,
+    diagnostics: Diagnostics,
+    codes: CodeCounts,
+    io_error: Option<io::Error>,
+}
+
+impl<R: BufRead> CommandReader<R> {
+    pub fn new(reader: R, options: Options) -> Self {
+        CommandReader {
+            reader,
+            strict: options.strictness == Strictness::Strict,
+            buf: Vec::with_capacity(256),
+            out: LineOutput::default(),
+            lines: 0,
+            bytes: 0,
+            done: false,
+            diagnostics: Diagnostics::new(options.max_examples),
+            codes: CodeCounts::default(),
+            io_error: None,
+            interpreter: Interpreter::new(options),
+        }
+    }
+
+    pub fn diagnostics(&self) -> &Diagnostics {
+        &self.diagnostics
+    }
+
+    /// Command codes counted so far.
+    pub fn code_counts(&self) -> &CodeCounts {
+        &self.codes
+    }
+
+    /// Lines read so far.
+    pub fn lines(&self) -> u32 {
+        self.lines
+    }
+
+    /// Bytes read so far.
+    pub fn bytes(&self) -> u64 {
+        self.bytes
+    }
+
+    /// The interpreter, for its modal state (position, feed, layer).
+    pub fn interpreter(&self) -> &Interpreter {
+        &self.interpreter
+    }
+
+    /// The I/O error that ended the iteration, if one did.
+    pub fn io_error(&self) -> Option<&io::Error> {
+        self.io_error.as_ref()
+    }
+
+    pub fn take_io_error(&mut self) -> Option<io::Error> {
+        self.io_error.take()
+    }
+
+    /// Reads one line into `buf` without its line end. `Ok(None)` at the end of input,
+    /// `Ok(Some(true))` when the line was longer than the limit (and has been skipped).
+    fn read_line(&mut self) -> io::Result<Option<bool>> {
+        self.buf.clear();
+        let max = self.interpreter.options().max_line_bytes;
+        let cap = max as u64 + 2; // room for "\r\n" after a line of exactly `max` bytes
+        let n = (&mut self.reader)
+            .take(cap)
+            .read_until(b'\n', &mut self.buf)?;
+        if n == 0 {
+            return Ok(None);
+        }
+        self.bytes += n as u64;
+        if self.buf.last() == Some(&b'\n') {
+            self.buf.pop();
+            if self.buf.last() == Some(&b'\r') {
+                self.buf.pop();
+            }
+        } else if n as u64 == cap {
+            self.skip_rest_of_line()?;
+            return Ok(Some(true));
+        }
+        Ok(Some(self.buf.len() > max))
+    }
+
+    /// Consumes input up to and including the next `\n`, storing none of it.
+    fn skip_rest_of_line(&mut self) -> io::Result<()> {
+        loop {
+            let chunk = match self.reader.fill_buf() {
+                Ok(chunk) => chunk,
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e),
+            };
+            if chunk.is_empty() {
+                return Ok(());
+            }
+            let (used, found) = match chunk.iter().position(|&b| b == b'\n') {
+                Some(p) => (p + 1, true),
+                None => (chunk.len(), false),
+            };
+            self.reader.consume(used);
+            self.bytes += used as u64;
+            if found {
+                return Ok(());
+            }
+        }
+    }
+}
+
+impl<R: BufRead> Iterator for CommandReader<R> {
+    type Item = Result<Command, Error>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(command) = self.out.commands.pop() {
+                return Some(Ok(command));
+            }
+            if self.done {
+                return None;
+            }
+            let too_long = match self.read_line() {
+                Ok(Some(too_long)) => too_long,
+                Ok(None) => {
+                    self.done = true;
+                    return None;
+                }
+                Err(e) => {
+                    self.done = true;
+                    self.io_error = Some(e);
+                    let err = Error::new(self.lines.saturating_add(1), 0, ErrorCode::Io);
+                    self.diagnostics.error(err);
+                    return Some(Err(err));
+                }
+            };
+            self.lines = self.lines.saturating_add(1);
+            let result = if too_long {
+                self.out.clear();
+                let max = self.interpreter.options().max_line_bytes;
+                let column = u32::try_from(max + 1).unwrap_or(u32::MAX);
+                let mut e = Error::new(self.lines, column, ErrorCode::LineTooLong);
+                e.limit = Some(max as f64);
+                Err(e)
+            } else {
+                self.interpreter
+                    .interpret_line(&self.buf, self.lines, &mut self.out)
+            };
+            for w in &self.out.warnings {
+                self.diagnostics.warning(*w);
+            }
+            for code in &self.out.codes {
+                self.codes.add(code);
+            }
+            match result {
+                Ok(()) => self.out.commands.reverse(),
+                Err(e) => {
+                    self.diagnostics.error(e);
+                    if self.strict {
+                        self.done = true;
+                        return Some(Err(e));
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,278 @@
+//! Line tokenizer: one line's bytes to words, line number, checksum, comments; no allocation.
+//!
+//! Grammar handled (bytes, no UTF-8 validation; column = 1-based byte offset):
+//! - words: a letter (either case) and an optional number, with or without spaces between
+//!   words (`G1X10Y-2.5`) and optional spaces between letter and number (`X 10`); a letter
+//!   with no number is a flag (`G28 X Y`, `M620 M`);
+//! - `N<int>` as the first word: line number; `*<int>`: checksum, the XOR of every byte
+//!   before the `*`; a wrong checksum is an error, a missing one is fine;
+//! - `;` comment to the end of the line (its text is kept for slicer annotations), `( )`
+//!   comments anywhere, `%` program markers (a line starting with `%`);
+//! - Klipper extended commands: a first word of two or more letters/underscores
+//!   (`SET_VELOCITY_LIMIT ACCEL=500`, `EXCLUDE_OBJECT_START NAME=a`) is a name and raw
+//!   `KEY=VALUE` parameters;
+//! - commands whose argument is free text (`M117 Hello`, `M23 file.gco`, Bambu's
+//!   `M1002 judge_flag ...`): everything after the code up to `;` is kept as raw text.
+
+use crate::diagnostic::ErrorCode;
+use crate::number::parse_decimal;
+
+/// Most words one line may hold (a G1 has at most ~8; Bambu's longest M-codes 9).
+pub const MAX_WORDS: usize = 32;
+
+/// One letter/number word.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Word {
+    /// Uppercase ASCII letter.
+    pub letter: u8,
+    /// The number, `None` for a bare letter (flag).
+    pub value: Option<f64>,
+    /// 1-based byte column of the letter.
+    pub column: u32,
+}
+
+/// A Klipper-style extended command: `NAME KEY=VALUE ...`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Extended<'a> {
+    /// The name as written (`[A-Za-z0-9_]+`).
+    pub name: &'a [u8],
+    /// Everything after the name up to the comment, untrimmed.
+    pub params: &'a [u8],
+    /// 1-based column of the name.
+    pub column: u32,
+}
+
+impl<'a> Extended<'a> {
+    /// The raw value of parameter `key` (case-insensitive), `None` when absent.
+    pub fn param(&self, key: &str) -> Option<&'a [u8]> {
+        self.params
+            .split(|b| b.is_ascii_whitespace())
+            .filter_map(|item| {
+                let eq = item.iter().position(|&b| b == b'=')?;
+                Some((&item[..eq], &item[eq + 1..]))
+            })
+            .find(|(k, _)| k.eq_ignore_ascii_case(key.as_bytes()))
+            .map(|(_, v)| v)
+    }
+}
+
+/// A tokenizer error: its code, the 1-based column and the letter or byte concerned.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TokenError {
+    pub code: ErrorCode,
+    pub column: u32,
+    pub letter: Option<u8>,
+    /// Checksum found (for [`ErrorCode::ChecksumMismatch`]).
+    pub found: Option<u32>,
+    /// Checksum computed.
+    pub computed: Option<u8>,
+}
+
+impl TokenError {
+    fn new(code: ErrorCode, column: usize, letter: Option<u8>) -> Self {
+        TokenError {
+            code,
+            column: column_of(column),
+            letter,
+            found: None,
+            computed: None,
+        }
+    }
+}
+
+/// Everything found on one line.
+#[derive(Debug, Default)]
+pub struct Tokens<'a> {
+    /// `N` line number.
+    pub line_number: Option<f64>,
+    /// Checksum given after `*` (already verified to match).
+    pub checksum: Option<u8>,
+    pub words: heapless::Vec<Word, MAX_WORDS>,
+    pub extended: Option<Extended<'a>>,
+    /// Free-text argument of a text command (`M117 Hello` → `Hello`), trimmed.
+    pub text: Option<&'a [u8]>,
+    /// Text after `;`, without the `;`.
+    pub comment: Option<&'a [u8]>,
+    /// The line is a `%` program marker.
+    pub program_marker: bool,
+    /// Column of a `(` that is never closed.
+    pub unclosed_comment: Option<u32>,
+}
+
+impl Tokens<'_> {
+    /// True when the line holds nothing to interpret (blank, comment only, `%`).
+    pub fn is_empty(&self) -> bool {
+        self.words.is_empty() && self.extended.is_none()
+    }
+}
+
+fn column_of(index: usize) -> u32 {
+    u32::try_from(index + 1).unwrap_or(u32::MAX)
+}
+
+/// M-codes whose argument is free text rather than words.
+fn takes_text(number: f64) -> bool {
+    matches!(
+        number as u32,
+        0 | 1 | 16 | 23 | 28 | 30 | 32 | 117 | 118 | 862 | 928 | 1002
+    ) && number >= 0.0
+}
+
+fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | b'\n' | 0x0B | 0x0C)
+}
+
+/// Tokenizes one line (without its line end; a trailing `\r` is tolerated).
+pub fn tokenize(bytes: &[u8]) -> Result<Tokens<'_>, TokenError> {
+    let mut tokens = Tokens::default();
+    let mut i = 0;
+    while i < bytes.len() && is_space(bytes[i]) {
+        i += 1;
+    }
+    if bytes.get(i) == Some(&b'%') {
+        tokens.program_marker = true;
+        return Ok(tokens);
+    }
+    let mut first_word = true;
+    while i < bytes.len() {
+        let b = bytes[i];
+        if is_space(b) {
+            i += 1;
+            continue;
+        }
+        match b {
+            b';' => {
+                tokens.comment = Some(&bytes[i + 1..]);
+                break;
+            }
+            b'(' => match bytes[i + 1..].iter().position(|&c| c == b')') {
+                Some(close) => i += close + 2,
+                None => {
+                    tokens.unclosed_comment = Some(column_of(i));
+                    break;
+                }
+            },
+            b'*' => {
+                check_checksum(bytes, i, &mut tokens)?;
+                // Anything after the checksum but a comment is ignored, as firmware does.
+                if let Some(semi) = bytes[i..].iter().position(|&c| c == b';') {
+                    tokens.comment = Some(&bytes[i + semi + 1..]);
+                }
+                break;
+            }
+            _ if b.is_ascii_alphabetic() => {
+                let next = bytes.get(i + 1).copied().unwrap_or(b' ');
+                if first_word && (next.is_ascii_alphabetic() || next == b'_') {
+                    i = extended(bytes, i, &mut tokens);
+                    continue;
+                }
+                let letter = b.to_ascii_uppercase();
+                let column = column_of(i);
+                let mut j = i + 1;
+                while j < bytes.len() && matches!(bytes[j], b' ' | b'\t') {
+                    j += 1;
+                }
+                let value = match bytes.get(j) {
+                    Some(c) if c.is_ascii_digit() || matches!(c, b'.' | b'-' | b'+') => {
+                        let (v, n) = parse_decimal(&bytes[j..]).ok_or_else(|| {
+                            TokenError::new(ErrorCode::BadNumber, i, Some(letter))
+                        })?;
+                        i = j + n;
+                        Some(v)
+                    }
+                    _ => {
+                        i += 1;
+                        None
+                    }
+                };
+                if first_word && letter == b'N' && value.is_some() {
+                    tokens.line_number = value;
+                    continue;
+                }
+                first_word = false;
+                let word = Word {
+                    letter,
+                    value,
+                    column,
+                };
+                tokens
+                    .words
+                    .push(word)
+                    .map_err(|_| TokenError::new(ErrorCode::TooManyWords, i, Some(letter)))?;
+                if letter == b'M' && value.is_some_and(takes_text) {
+                    i = text(bytes, i, &mut tokens)?;
+                }
+            }
+            _ if b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+') => {
+                let letter = tokens.words.last().map(|w| w.letter);
+                return Err(TokenError::new(ErrorCode::BadNumber, i, letter));
+            }
+            _ => return Err(TokenError::new(ErrorCode::UnknownWordLetter, i, Some(b))),
+        }
+    }
+    Ok(tokens)
+}
+
+/// Verifies the `*` checksum at `star`: the XOR of every byte before it.
+fn check_checksum(bytes: &[u8], star: usize, tokens: &mut Tokens<'_>) -> Result<(), TokenError> {
+    let computed = bytes[..star].iter().fold(0u8, |acc, &b| acc ^ b);
+    let mut j = star + 1;
+    let mut found: u32 = 0;
+    while let Some(&c) = bytes.get(j) {
+        if !c.is_ascii_digit() {
+            break;
+        }
+        found = found.saturating_mul(10).saturating_add(u32::from(c - b'0'));
+        j += 1;
+    }
+    if j == star + 1 {
+        return Err(TokenError::new(ErrorCode::BadNumber, star, Some(b'*')));
+    }
+    if found != u32::from(computed) {
+        let mut err = TokenError::new(ErrorCode::ChecksumMismatch, star, Some(b'*'));
+        err.found = Some(found);
+        err.computed = Some(computed);
+        return Err(err);
+    }
+    tokens.checksum = Some(computed);
+    Ok(())
+}
+
+/// Reads an extended command name and its parameters starting at `start`; returns the end.
+fn extended<'a>(bytes: &'a [u8], start: usize, tokens: &mut Tokens<'a>) -> usize {
+    let mut end = start;
+    while end < bytes.len() && (bytes[end].is_ascii_alphanumeric() || bytes[end] == b'_') {
+        end += 1;
+    }
+    let rest = &bytes[end..];
+    let params_len = rest.iter().position(|&c| c == b';').unwrap_or(rest.len());
+    tokens.extended = Some(Extended {
+        name: &bytes[start..end],
+        params: &rest[..params_len],
+        column: column_of(start),
+    });
+    if params_len < rest.len() {
+        tokens.comment = Some(&rest[params_len + 1..]);
+    }
+    bytes.len()
+}
+
+/// Takes the rest of the line up to `;` as the free text of a text command.
+fn text<'a>(bytes: &'a [u8], start: usize, tokens: &mut Tokens<'a>) -> Result<usize, TokenError> {
+    let rest = &bytes[start..];
+    let len = rest.iter().position(|&c| c == b';').unwrap_or(rest.len());
+    let mut body = &rest[..len];
+    if len < rest.len() {
+        tokens.comment = Some(&rest[len + 1..]);
+    }
+    // A trailing `*<digits>` is the checksum of the whole line, not part of the text.
+    if let Some(star) = body.iter().rposition(|&c| c == b'*') {
+        let tail = &body[star + 1..];
+        if !tail.is_empty() && tail.iter().all(|c| c.is_ascii_digit() || is_space(*c)) {
+            check_checksum(bytes, start + star, tokens)?;
+            body = &body[..star];
+        }
+    }
+    tokens.text = Some(body.trim_ascii());
+    Ok(bytes.len())
+}

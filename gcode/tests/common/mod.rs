@@ -1,0 +1,76 @@
+//! Shared helpers for the gcode integration tests: finding the slicer corpus, reading a file.
+#![allow(dead_code)]
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+use gcode::{CommandReader, Diagnostics, Options, Summary};
+
+/// The corpus folder: `$STEPFLEX_CORPUS` (which must then exist), else `../shared/gcode`
+/// next to the workspace if present, else `None` (the test is skipped with a note).
+pub fn corpus_dir() -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os("STEPFLEX_CORPUS") {
+        let dir = PathBuf::from(dir);
+        assert!(
+            dir.is_dir(),
+            "STEPFLEX_CORPUS={} is not a folder",
+            dir.display()
+        );
+        return Some(dir);
+    }
+    let fallback = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/gcode");
+    if fallback.is_dir() {
+        Some(fallback)
+    } else {
+        eprintln!("corpus not found: set STEPFLEX_CORPUS; skipping");
+        None
+    }
+}
+
+/// Every `.gcode` file in the corpus, sorted.
+pub fn corpus_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("corpus folder readable")
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "gcode"))
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "no .gcode files in {}", dir.display());
+    files
+}
+
+/// The corpus file whose name starts with `prefix`.
+pub fn corpus_file(dir: &Path, prefix: &str) -> PathBuf {
+    corpus_files(dir)
+        .into_iter()
+        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(prefix))
+        .unwrap_or_else(|| panic!("no corpus file starting with {prefix}"))
+}
+
+pub struct Read {
+    pub summary: Summary,
+    pub diagnostics: Diagnostics,
+    pub lines: u32,
+    pub stream_errors: usize,
+}
+
+/// Reads a file to the end, summarising every command.
+pub fn read(path: &Path, options: Options) -> Read {
+    let file = File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = CommandReader::new(BufReader::new(file), options);
+    let mut summary = Summary::default();
+    let mut stream_errors = 0;
+    for item in reader.by_ref() {
+        match item {
+            Ok(command) => summary.add(&command),
+            Err(_) => stream_errors += 1,
+        }
+    }
+    Read {
+        summary,
+        diagnostics: reader.diagnostics().clone(),
+        lines: reader.lines(),
+        stream_errors,
+    }
+}
