@@ -9,8 +9,10 @@ use clap::{Parser, Subcommand};
 
 pub mod inspect;
 pub mod machine;
+pub mod paper;
 pub mod run;
 pub mod steps;
+pub mod sweep;
 
 /// Firmware-in-the-loop motion simulator for stepper-driven deposition machines.
 #[derive(Debug, Parser)]
@@ -30,6 +32,10 @@ pub enum Command {
     Steps(steps::StepsArgs),
     /// Built-in machine profiles: list them, or print one as TOML.
     Machine(machine::MachineArgs),
+    /// Reproduce the paper's experiments and compare with its numbers.
+    Paper(paper::PaperArgs),
+    /// Sweep machine parameters, speeds and files; one CSV row per case.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Parse the arguments, run the subcommand, map errors to exit codes.
@@ -40,6 +46,8 @@ pub fn main() -> ExitCode {
         Command::Inspect(args) => inspect::run(args),
         Command::Steps(args) => steps::run(args),
         Command::Machine(args) => machine::run(args),
+        Command::Paper(args) => paper::run(args),
+        Command::Sweep(args) => sweep::run(args),
     };
     match result {
         Ok(code) => code,
