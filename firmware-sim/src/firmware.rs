@@ -222,6 +222,7 @@ impl<const N: usize> Firmware<N> {
         while let Some(ready) = self.planner.pop_flush() {
             self.execute(ready, sink);
         }
+        self.stepper.drain(sink);
     }
 
     fn apply_limits(&mut self, change: &LimitChange) {

@@ -13,13 +13,19 @@
 //! 2. Each step is at the tick nearest (half up) to the instant its half-step boundary is
 //!    crossed, so the stepped position differs from the plan by at most half a step plus the
 //!    motion of half a tick — except when a step is *held back*:
-//! 3. Held back: a step is never earlier than the previous step of its axis plus the minimum
-//!    interval (`ceil(timer_hz / max_step_rate_hz)` ticks, at least two pulse widths), nor
-//!    earlier than `pulse + dir_setup` after it when the direction changes, nor earlier than
-//!    the previous step of any axis (events are in tick order). The planner keeps every axis
-//!    speed within the rate those ticks allow, so in straight motion a hold-back never exceeds
-//!    half a tick; it can exceed it at a direction reversal, where the plan itself turns back
-//!    within a step. Hold-backs are counted ([`StepGenerator::held_back_steps`]).
+//! 3. Held back: a step is never earlier than the previous step of its axis in the same
+//!    direction plus the minimum interval (`ceil(timer_hz / max_step_rate_hz)` ticks, at
+//!    least two pulse widths: the motor's top stepping rate), nor earlier than
+//!    `pulse + dir_setup` after a step in the other direction (the driver's DIR timing). The
+//!    planner keeps every axis speed within the rate the tick grid allows, so in straight
+//!    motion a hold-back never exceeds half a tick. A direction reversal is the exception
+//!    the rate limit cannot cover: the plan may turn back just past a half-step boundary and
+//!    cross it again microseconds later (at any speed, even decelerating to rest), so the
+//!    reverse step is allowed after the DIR set-up time only; a step-rate limit there would
+//!    make the position lag by up to a step. A reversal step held by the DIR timing lags by at
+//!    most `pulse + dir_setup` ticks of motion. A step held past the end of its block waits in
+//!    a small queue so that events stay in tick order over all axes. Hold-backs are counted
+//!    ([`StepGenerator::held_back_steps`]).
 //!
 //! In debug builds every step is re-checked against the plan, as Klipper's `stepcompress`
 //! re-checks its output: the planned distance at the emitted tick (evaluated forward, not by
@@ -31,6 +37,7 @@ use crate::events::{Direction, EventSink, PlannedBlock, StepEvent};
 use crate::kinematics::{Axis, PerAxis, AXIS_COUNT};
 use crate::math::{ceil, floor};
 use crate::ticks::Ticks;
+use heapless::binary_heap::{BinaryHeap, Min};
 
 /// Per-axis state that persists across blocks.
 #[derive(Debug, Clone, Copy)]
@@ -46,6 +53,23 @@ struct AxisState {
     has_stepped: bool,
     last_dir: Direction,
     steps_total: u64,
+}
+
+impl AxisState {
+    /// `nearest` or later: the minimum interval after this axis's previous step (longer after
+    /// a direction change).
+    #[inline(always)]
+    fn earliest(&self, nearest: u64, dir: Direction) -> u64 {
+        if !self.has_stepped {
+            return nearest;
+        }
+        let gap = if dir == self.last_dir {
+            self.min_interval
+        } else {
+            self.reversal_interval
+        };
+        nearest.max(self.last_tick + gap)
+    }
 }
 
 /// One axis's schedule inside the current block.
@@ -71,6 +95,29 @@ pub struct StepGenerator {
     timer_hz: f64,
     last_emitted: u64,
     held_back: u64,
+    /// Steps held back past the end of their block, earliest first.
+    pending: BinaryHeap<Pending, Min, PENDING_CAPACITY>,
+}
+
+/// Room for held-back steps waiting for the next block (a few per axis suffice: a hold lasts
+/// at most one reversal interval). Should it ever fill, steps are emitted at once instead,
+/// possibly ahead of an earlier step of another axis.
+const PENDING_CAPACITY: usize = 64;
+
+/// A held-back step, ordered by tick then axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Pending(StepEvent);
+
+impl Ord for Pending {
+    fn cmp(&self, other: &Self) -> core::cmp::Ordering {
+        (self.0.tick, self.0.axis).cmp(&(other.0.tick, other.0.axis))
+    }
+}
+
+impl PartialOrd for Pending {
+    fn partial_cmp(&self, other: &Self) -> Option<core::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
 }
 
 impl StepGenerator {
@@ -88,7 +135,7 @@ impl StepGenerator {
                 step_mm: a.step_mm,
                 inv_step: 1.0 / a.step_mm,
                 min_interval,
-                reversal_interval: min_interval.max(pulse + dir_setup),
+                reversal_interval: pulse + dir_setup,
                 last_tick: 0,
                 has_stepped: false,
                 last_dir: Direction::Positive,
@@ -100,12 +147,18 @@ impl StepGenerator {
             timer_hz: hz as f64,
             last_emitted: 0,
             held_back: 0,
+            pending: BinaryHeap::new(),
         }
     }
 
     /// Minimum ticks between two same-direction steps of an axis.
     pub fn min_interval_ticks(&self, axis: Axis) -> u64 {
         self.axes[axis.index()].min_interval
+    }
+
+    /// Minimum ticks between a step and the next one of the same axis in the other direction.
+    pub fn reversal_interval_ticks(&self, axis: Axis) -> u64 {
+        self.axes[axis.index()].reversal_interval
     }
 
     /// The highest step rate the tick grid allows an axis, steps/s (`timer_hz / min interval`).
@@ -134,11 +187,45 @@ impl StepGenerator {
         a.position_steps = floor(machine_mm * a.inv_step + 0.5) as i64;
     }
 
+    /// Emit `event` after any held-back step due no later than it.
+    #[inline(always)]
+    fn emit<S: EventSink>(&mut self, event: StepEvent, sink: &mut S) {
+        while let Some(p) = self.pending.peek() {
+            if p.0.tick > event.tick {
+                break;
+            }
+            let p = self.pending.pop().map(|p| p.0);
+            if let Some(p) = p {
+                self.deliver(p, sink);
+            }
+        }
+        self.deliver(event, sink);
+    }
+
+    #[inline(always)]
+    fn deliver<S: EventSink>(&mut self, event: StepEvent, sink: &mut S) {
+        debug_assert!(
+            event.tick.0 >= self.last_emitted,
+            "step events out of order"
+        );
+        self.last_emitted = event.tick.0;
+        sink.step(event);
+    }
+
+    /// Emit the steps still held back (end of a motion sequence: before a dwell, a homing,
+    /// the end of the program).
+    pub fn drain<S: EventSink>(&mut self, sink: &mut S) {
+        while let Some(p) = self.pending.pop() {
+            self.deliver(p.0, sink);
+        }
+    }
+
     /// Emit every step of `block`, which starts at fractional tick `start_tick`.
     pub fn run_block<S: EventSink>(&mut self, block: &PlannedBlock, start_tick: f64, sink: &mut S) {
         let profile = &block.profile;
         let distance = block.distance_mm;
         let hz = self.timer_hz;
+        let end_tick = Ticks::from_fractional_rounded(start_tick + profile.duration_s() * hz).0;
         let mut lanes: [Option<Lane>; AXIS_COUNT] = [None; AXIS_COUNT];
         let mut next = [u64::MAX; AXIS_COUNT];
         for i in 0..AXIS_COUNT {
@@ -171,7 +258,7 @@ impl StepGenerator {
             };
             let t = profile.time_at_distance_s(s0.clamp(0.0, distance));
             lane.exact_tick = start_tick + t * hz;
-            lane.next_tick = Ticks::from_fractional_rounded(lane.exact_tick).0;
+            lane.next_tick = a.earliest(Ticks::from_fractional_rounded(lane.exact_tick).0, dir);
             next[i] = lane.next_tick;
             lanes[i] = Some(lane);
         }
@@ -192,17 +279,8 @@ impl StepGenerator {
                 break;
             };
             let a = &mut self.axes[i];
-            let mut tick = lane.next_tick;
-            if a.has_stepped {
-                let gap = if lane.dir == a.last_dir {
-                    a.min_interval
-                } else {
-                    a.reversal_interval
-                };
-                tick = tick.max(a.last_tick + gap);
-            }
-            tick = tick.max(self.last_emitted);
-            let held = tick != lane.next_tick;
+            let tick = lane.next_tick;
+            let held = tick != Ticks::from_fractional_rounded(lane.exact_tick).0;
             if held {
                 self.held_back += 1;
             }
@@ -213,23 +291,30 @@ impl StepGenerator {
             a.last_dir = lane.dir;
             a.position_steps += lane.dir.sign();
             a.steps_total += 1;
-            self.last_emitted = tick;
-            sink.step(StepEvent {
+            let event = StepEvent {
                 tick: Ticks(tick),
                 axis: Axis::ALL[i],
                 direction: lane.dir,
                 line: block.line,
-            });
+            };
             lane.k += 1;
             if lane.k == lane.count {
                 next[i] = u64::MAX;
-                continue;
+            } else {
+                let s = (lane.s0 + lane.k as f64 * lane.ds).min(distance);
+                let t = profile.time_at_distance_s(s);
+                lane.exact_tick = start_tick + t * hz;
+                lane.next_tick =
+                    a.earliest(Ticks::from_fractional_rounded(lane.exact_tick).0, lane.dir);
+                next[i] = lane.next_tick;
             }
-            let s = (lane.s0 + lane.k as f64 * lane.ds).min(distance);
-            let t = profile.time_at_distance_s(s);
-            lane.exact_tick = start_tick + t * hz;
-            lane.next_tick = Ticks::from_fractional_rounded(lane.exact_tick).0;
-            next[i] = lane.next_tick;
+            if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
+                // Held back past the end of the block: the next block's steps on other axes
+                // may come first.
+                let _ = self.pending.push(Pending(event));
+            } else {
+                self.emit(event, sink);
+            }
         }
     }
 }

@@ -183,32 +183,51 @@ pub fn block_at(blocks: &[PlannedBlock], t_s: f64) -> &PlannedBlock {
 
 /// Check the accuracy contract over a whole run: at every step instant the stepped position
 /// (before and after the step) is within half a step plus one tick of motion of the plan;
-/// ticks never decrease; same-axis intervals never fall below 1 / max step rate (on the tick
-/// grid: `floor(timer_hz / max_rate)` ticks).
+/// ticks never decrease; same-axis, same-direction intervals never fall below 1 / max step
+/// rate (on the tick grid: `floor(timer_hz / max_rate)` ticks) and reversals never come before
+/// the pulse width plus DIR set-up time.
+///
+/// Steps held back by the step-rate limit (contract item 3 in `firmware_sim::stepper`: spaced
+/// exactly at the minimum or reversal interval)
+/// may lag by the motion during that interval.
 pub fn check_contract(config: &MachineConfig, blocks: &[PlannedBlock], steps: &[StepEvent]) {
     let hz = config.timer_hz as f64;
+    let gen = firmware_sim::StepGenerator::new(config);
     let mut pos = [0i64; 4];
     let mut last_tick = [None::<u64>; 4];
+    let mut last_dir = [None::<firmware_sim::Direction>; 4];
     let mut prev = 0u64;
     for s in steps {
         assert!(s.tick.0 >= prev, "ticks decrease at {s:?}");
         prev = s.tick.0;
         let i = s.axis.index();
         let a = &config.axes[i];
+        let min_gap = gen.min_interval_ticks(s.axis);
+        let rev_gap = gen.reversal_interval_ticks(s.axis);
+        let mut held = false;
         if let Some(t) = last_tick[i] {
             let min = (hz / a.max_step_rate_hz).floor() as u64;
-            assert!(
-                s.tick.0 - t >= min,
-                "interval {} < {min} ticks at {s:?}",
-                s.tick.0 - t
-            );
+            let gap = s.tick.0 - t;
+            if last_dir[i] == Some(s.direction) {
+                assert!(gap >= min, "interval {gap} < {min} ticks at {s:?}");
+            } else {
+                assert!(
+                    gap >= rev_gap,
+                    "reversal after {gap} < {rev_gap} ticks at {s:?}"
+                );
+            }
+            held = gap == min_gap || gap == rev_gap;
         }
+        last_dir[i] = Some(s.direction);
         last_tick[i] = Some(s.tick.0);
         let t_s = s.tick.0 as f64 / hz;
         let b = block_at(blocks, t_s);
         let planned_steps = b.position_at_s(t_s)[i] / a.step_mm;
         let motion_steps = b.profile.cruise_mm_s * b.unit[i].abs() / hz / a.step_mm;
-        let allowed = 0.5 + motion_steps + 1e-6;
+        let mut allowed = 0.5 + motion_steps + 1e-6;
+        if held {
+            allowed += motion_steps * (rev_gap + 1) as f64;
+        }
         let before = pos[i];
         pos[i] += s.direction.sign();
         for stepped in [before, pos[i]] {
