@@ -3,6 +3,8 @@
 //! net steps = round(target / step), stepped within half a step (+1 tick of motion) of the
 //! plan, step intervals never below 1 / max step rate.
 
+#![allow(clippy::needless_range_loop)] // per-axis loops over several arrays
+
 mod common;
 
 use common::{check_contract, nearest_step, run, Program};
