@@ -74,3 +74,44 @@ pub fn read(path: &Path, options: Options) -> Read {
         stream_errors,
     }
 }
+
+/// Reads a program given as text, returning its commands and diagnostics.
+pub fn run_with(src: &str, options: Options) -> (Vec<gcode::Command>, Diagnostics) {
+    let mut reader = CommandReader::new(src.as_bytes(), options);
+    let commands: Vec<_> = reader.by_ref().filter_map(Result::ok).collect();
+    (commands, reader.diagnostics().clone())
+}
+
+/// Reads a program leniently.
+pub fn run(src: &str) -> (Vec<gcode::Command>, Diagnostics) {
+    run_with(src, Options::default())
+}
+
+/// The moves of a program that must read without error.
+pub fn moves(src: &str) -> Vec<gcode::Move> {
+    let (commands, d) = run(src);
+    assert_eq!(d.errors, 0, "{:?}", d.error_examples);
+    commands
+        .into_iter()
+        .filter_map(|c| match c.kind {
+            gcode::CommandKind::Move(m) => Some(m),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The only error of a program read in strict mode.
+pub fn strict_error(src: &str) -> gcode::Error {
+    let mut reader = CommandReader::new(src.as_bytes(), Options::strict());
+    let errors: Vec<_> = reader.by_ref().filter_map(Result::err).collect();
+    assert_eq!(
+        errors.len(),
+        1,
+        "strict mode stops at the first error: {errors:?}"
+    );
+    errors[0]
+}
+
+pub fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() < 1e-9
+}
