@@ -41,19 +41,54 @@ pub fn cholesky_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
     true
 }
 
-/// Orthonormal basis (columns) of the null space of `g` (rows × n): eigenvectors of GᵀG whose
-/// eigenvalue (a squared singular value) is below `rel_tol · σ_max²`.
+/// Basis (columns) of the null space of `g` (rows × n) by Gauss-Jordan elimination with
+/// complete pivoting: `g` is brought to reduced row-echelon form with pivot columns P and free
+/// columns F, and each free column f gives the vector x_f = 1, x_P = −(RREF)[:, f]. Pivots
+/// below `rel_tol · max |g|` end the elimination (rank deficiency). The basis is not
+/// orthonormal, which the reduced problems TᵀKT, TᵀMT do not need; it avoids an eigen- or
+/// singular-value decomposition of the mostly-zero GᵀG.
 pub fn null_space(g: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64> {
-    let n = g.ncols();
-    if g.nrows() == 0 {
-        return DMatrix::identity(n, n);
+    let (m, n) = (g.nrows(), g.ncols());
+    let mut a = g.clone();
+    let scale = a.amax();
+    let mut pivot_col = Vec::new();
+    let mut is_pivot = vec![false; n];
+    for r in 0..m {
+        let mut best = (0.0, r, 0);
+        for i in r..m {
+            for j in (0..n).filter(|&j| !is_pivot[j]) {
+                if a[(i, j)].abs() > best.0 {
+                    best = (a[(i, j)].abs(), i, j);
+                }
+            }
+        }
+        let (val, pi, pj) = best;
+        if val <= rel_tol * scale || val == 0.0 {
+            break;
+        }
+        a.swap_rows(r, pi);
+        let p = a[(r, pj)];
+        for j in 0..n {
+            a[(r, j)] /= p;
+        }
+        for i in (0..m).filter(|&i| i != r) {
+            let f = a[(i, pj)];
+            if f != 0.0 {
+                for j in 0..n {
+                    a[(i, j)] -= f * a[(r, j)];
+                }
+            }
+        }
+        is_pivot[pj] = true;
+        pivot_col.push(pj);
     }
-    // Null space of G = eigenvectors of GᵀG with zero eigenvalue.
-    let gtg = g.transpose() * g;
-    let eig = gtg.symmetric_eigen();
-    let smax = eig.eigenvalues.amax().max(f64::MIN_POSITIVE);
-    let cols: Vec<usize> = (0..n)
-        .filter(|&i| eig.eigenvalues[i] <= rel_tol * smax)
-        .collect();
-    DMatrix::from_fn(n, cols.len(), |i, j| eig.eigenvectors[(i, cols[j])])
+    let free: Vec<usize> = (0..n).filter(|&j| !is_pivot[j]).collect();
+    let mut t = DMatrix::zeros(n, free.len());
+    for (c, &f) in free.iter().enumerate() {
+        t[(f, c)] = 1.0;
+        for (r, &pc) in pivot_col.iter().enumerate() {
+            t[(pc, c)] = -a[(r, f)];
+        }
+    }
+    t
 }

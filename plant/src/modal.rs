@@ -1,6 +1,6 @@
 //! Modal analysis of the constrained mechanism at a given (x_i, y_i).
 //!
-//! The constraints G u = 0 hold the contact points; with an orthonormal basis T of the null
+//! The constraints G u = 0 hold the contact points; with a basis T of the null
 //! space of G (u = T z), the undamped modes solve the symmetric generalised eigenproblem
 //! `(TᵀKT) z = ω² (TᵀMT) z`, reduced to standard form by the Cholesky factor of TᵀMT.
 
