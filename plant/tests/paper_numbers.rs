@@ -24,6 +24,9 @@
 //! raises it in every condition, Ø10 staying lowest; with 2970 kN/m a smaller diameter costs
 //! less than with rigid supports.
 
+// Index loops over the (support, diameter, speed) grid read as the paper's figure axes.
+#![allow(clippy::needless_range_loop)]
+
 use plant::{circle_experiment, CircleSpec, MechanismSpec};
 
 const D_M: [f64; 4] = [0.005, 0.010, 0.015, 0.020];
