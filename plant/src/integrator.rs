@@ -138,6 +138,7 @@ pub struct ConstrainedAlpha {
     w1: DVector<f64>,
     w2: DVector<f64>,
     rhs: DVector<f64>,
+    x: DVector<f64>,
     z: DMatrix<f64>,
     schur: Vec<f64>,
 }
@@ -175,6 +176,7 @@ impl ConstrainedAlpha {
             w1: DVector::zeros(n),
             w2: DVector::zeros(n),
             rhs: DVector::zeros(n),
+            x: DVector::zeros(n),
             z: DMatrix::zeros(n, 0),
             schur: Vec::new(),
         })
@@ -206,10 +208,15 @@ impl ConstrainedAlpha {
             .cholesky()
             .ok_or(StepFailure::SingularConstraints)?
             .inverse();
-        let (udd, lambda) = schur_solve(&minv, &r, rows, &mut self.z, &mut self.schur)?;
-        self.udd.copy_from(&udd);
-        self.a.copy_from(&udd);
-        self.lambda = lambda;
+        let mut work = Work {
+            z: &mut self.z,
+            schur: &mut self.schur,
+            x: &mut self.x,
+            lambda: &mut self.lambda,
+        };
+        schur_solve(&minv, &r, rows, &mut work)?;
+        self.udd.copy_from(&self.x);
+        self.a.copy_from(&self.x);
         Ok(())
     }
 
@@ -240,8 +247,14 @@ impl ConstrainedAlpha {
         self.rhs.copy_from(f1);
         self.rhs.gemv(1.0, &self.m, &self.w1, 1.0);
         self.rhs.gemv(1.0, &self.c, &self.w2, 1.0);
-        let (u1, lambda) = schur_solve(&self.s_inv, &self.rhs, rows, &mut self.z, &mut self.schur)?;
-        self.lambda = lambda;
+        let mut work = Work {
+            z: &mut self.z,
+            schur: &mut self.schur,
+            x: &mut self.x,
+            lambda: &mut self.lambda,
+        };
+        schur_solve(&self.s_inv, &self.rhs, rows, &mut work)?;
+        let u1 = &self.x;
         for i in 0..n {
             let a1 = (u1[i] - self.u_pred[i]) / (beta * h * h);
             let udd1 = ((1.0 - alpha_m) * a1 + alpha_m * self.a[i] - alpha_f * self.udd[i])
@@ -260,21 +273,32 @@ impl ConstrainedAlpha {
     }
 }
 
-/// Solve `[A⁻¹ Gᵀ; G 0]`-type saddle point given `a_inv = A⁻¹`: returns `x = A⁻¹ (r − Gᵀλ)`
-/// with `G x = 0`, and λ, via the Schur complement `G A⁻¹ Gᵀ`.
+/// Work buffers of the Schur-complement solve, reused from step to step.
+struct Work<'a> {
+    z: &'a mut DMatrix<f64>,
+    schur: &'a mut Vec<f64>,
+    x: &'a mut DVector<f64>,
+    lambda: &'a mut Vec<f64>,
+}
+
+/// Solve the saddle point `[A Gᵀ; G 0] [x; λ] = [r; 0]` given `a_inv = A⁻¹`, through the
+/// Schur complement: `(G A⁻¹ Gᵀ) λ = G A⁻¹ r`, `x = A⁻¹ r − (A⁻¹ Gᵀ) λ`. Results in
+/// `work.x`, `work.lambda`; no allocation once the buffers have their size.
 fn schur_solve(
     a_inv: &DMatrix<f64>,
     r: &DVector<f64>,
     rows: &[Vec<(usize, f64)>],
-    z: &mut DMatrix<f64>,
-    schur: &mut Vec<f64>,
-) -> Result<(DVector<f64>, Vec<f64>), StepFailure> {
+    work: &mut Work<'_>,
+) -> Result<(), StepFailure> {
     let n = r.len();
     let m = rows.len();
-    let mut x = a_inv * r;
+    let x = &mut *work.x;
+    x.gemv(1.0, a_inv, r, 0.0);
+    work.lambda.clear();
     if m == 0 {
-        return Ok((x, Vec::new()));
+        return Ok(());
     }
+    let z = &mut *work.z;
     if z.ncols() != m {
         *z = DMatrix::zeros(n, m);
     }
@@ -286,20 +310,22 @@ fn schur_solve(
             dst.axpy(coeff, &src, 1.0);
         }
     }
+    let schur = &mut *work.schur;
     schur.clear();
     schur.resize(m * m, 0.0);
-    let mut lambda = vec![0.0; m];
+    let lambda = &mut *work.lambda;
+    lambda.resize(m, 0.0);
     for (i, row) in rows.iter().enumerate() {
         for j in 0..m {
             schur[i * m + j] = row.iter().map(|&(c, g)| g * z[(c, j)]).sum();
         }
         lambda[i] = row.iter().map(|&(c, g)| g * x[c]).sum();
     }
-    if !cholesky_solve_in_place(schur, m, &mut lambda) {
+    if !cholesky_solve_in_place(schur, m, lambda) {
         return Err(StepFailure::SingularConstraints);
     }
     for (j, &l) in lambda.iter().enumerate() {
         x.axpy(-l, &z.column(j), 1.0);
     }
-    Ok((x, lambda))
+    Ok(())
 }
