@@ -242,9 +242,9 @@ impl Comparison {
             Some(p) => (p.layer, p.feature.as_str().to_owned()),
             None => (self.kept_layer_hint(), String::new()),
         };
+        let normal = budget.normal_mm(fh.normal);
         if s.depositing {
-            self.normal
-                .zip_mut(&budget.normal_mm(fh.normal), |a, v| a.add(*v));
+            self.normal.zip_mut(&normal, |a, v| a.add(*v));
             self.add_grouped(layer, &feature, &errors);
             self.radial.push_sample(&positions);
             let head_abs_mm = errors.head.abs();
@@ -261,7 +261,7 @@ impl Comparison {
                 });
             }
         }
-        self.deviation.push(s.t_s, &errors);
+        self.deviation.push(s.t_s, &errors, &normal);
         self.close_layers_before(layer);
         if let Some(trace) = self.open_layers.get_mut(&layer) {
             if s.depositing {

@@ -11,7 +11,7 @@
 
 use super::piece::{Piece, PieceKind, PieceShape};
 use super::point::Point;
-use super::stages::Stages;
+use super::stages::{Budget, Stages};
 
 /// Capacities of the plot buffers.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,23 +40,28 @@ impl Default for PlotOptions {
     }
 }
 
-/// Signed contour errors of all stages over a span of samples.
+/// Signed contour errors of all stages, and the budget terms' normal components, over a span
+/// of samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeviationBucket {
     pub t_start_s: f64,
     pub t_end_s: f64,
     pub min_mm: Stages<f64>,
     pub max_mm: Stages<f64>,
+    pub budget_min_mm: Budget<f64>,
+    pub budget_max_mm: Budget<f64>,
     samples: u64,
 }
 
 impl DeviationBucket {
-    fn new(t_s: f64, e: &Stages<f64>) -> Self {
+    fn new(t_s: f64, e: &Stages<f64>, b: &Budget<f64>) -> Self {
         Self {
             t_start_s: t_s,
             t_end_s: t_s,
             min_mm: *e,
             max_mm: *e,
+            budget_min_mm: *b,
+            budget_max_mm: *b,
             samples: 1,
         }
     }
@@ -65,6 +70,10 @@ impl DeviationBucket {
         self.t_end_s = o.t_end_s;
         self.min_mm.zip_mut(&o.min_mm, |a, b| *a = a.min(*b));
         self.max_mm.zip_mut(&o.max_mm, |a, b| *a = a.max(*b));
+        self.budget_min_mm
+            .zip_mut(&o.budget_min_mm, |a, b| *a = a.min(*b));
+        self.budget_max_mm
+            .zip_mut(&o.budget_max_mm, |a, b| *a = a.max(*b));
         self.samples += o.samples;
     }
 }
@@ -88,8 +97,9 @@ impl DeviationSeries {
         }
     }
 
-    pub fn push(&mut self, t_s: f64, e: &Stages<f64>) {
-        let b = DeviationBucket::new(t_s, e);
+    /// Adds one sample: contour errors `e` and budget normal components `budget`, mm.
+    pub fn push(&mut self, t_s: f64, e: &Stages<f64>, budget: &Budget<f64>) {
+        let b = DeviationBucket::new(t_s, e, budget);
         match &mut self.open {
             Some(open) => open.absorb(&b),
             None => self.open = Some(b),

@@ -1,0 +1,204 @@
+//! `deviation.svg`: contour error of each stage against time (the paper's Figs. 4 and 6), and
+//! below it each error-budget term's normal component against time.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::compare::{Budget, DeviationBucket, PlotData, Stages};
+
+use super::error::{plot_err, ReportError};
+use super::frame::value_range;
+use super::theme::{self, fmt_tick, text};
+use super::ReportOptions;
+
+const PLOT: &str = "deviation.svg";
+const WIDTH_PX: u32 = 900;
+const TOP_PX: u32 = 340;
+const PANEL_PX: u32 = 150;
+
+/// Display unit for values up to `max_abs_mm`: µm below 0.1 mm, else mm.
+pub fn unit_for(max_abs_mm: f64) -> (&'static str, f64) {
+    if max_abs_mm < 0.1 {
+        ("µm", 1e3)
+    } else {
+        ("mm", 1.0)
+    }
+}
+
+/// A min/max-decimated series as one zig-zag polyline: the look of the full signal.
+fn zigzag(
+    buckets: &[DeviationBucket],
+    get: impl Fn(&DeviationBucket) -> (f64, f64),
+    k: f64,
+) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(2 * buckets.len());
+    for b in buckets {
+        let (lo, hi) = get(b);
+        out.push((b.t_start_s, lo * k));
+        if b.t_end_s > b.t_start_s || hi != lo {
+            out.push((b.t_end_s, hi * k));
+        }
+    }
+    out
+}
+
+/// Reads one series' (min, max) from a bucket.
+type Getter = fn(&DeviationBucket) -> (f64, f64);
+
+struct Series {
+    label: &'static str,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+}
+
+fn panel(
+    area: &DrawingArea<SVGBackend<'_>, Shift>,
+    title: &str,
+    t_range: std::ops::Range<f64>,
+    y_desc: &str,
+    series: &[Series],
+    legend: bool,
+) -> Result<(), ReportError> {
+    let err = plot_err(PLOT);
+    let (lo, hi) = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, theme::font(14))
+        .margin(8)
+        .margin_right(20)
+        .x_label_area_size(34)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t_range, value_range(lo.min(0.0), hi.max(0.0)))
+        .map_err(&err)?;
+    chart
+        .configure_mesh()
+        .x_desc("t (s)")
+        .y_desc(y_desc)
+        .label_style(text(11))
+        .axis_desc_style(text(12))
+        .light_line_style(theme::LIGHT_GREY.mix(0.3))
+        .bold_line_style(theme::LIGHT_GREY.mix(0.9))
+        .y_labels(6)
+        .x_label_formatter(&|v| fmt_tick(*v))
+        .y_label_formatter(&|v| fmt_tick(*v))
+        .draw()
+        .map_err(&err)?;
+    for s in series {
+        let style = s.colour.stroke_width(1);
+        chart
+            .draw_series(LineSeries::new(s.points.iter().copied(), style))
+            .map_err(&err)?
+            .label(s.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 22, y)], style.stroke_width(2))
+            });
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(theme::WHITE.mix(0.85))
+            .border_style(theme::GREY)
+            .label_font(text(11))
+            .draw()
+            .map_err(&err)?;
+    }
+    Ok(())
+}
+
+fn max_abs(buckets: &[DeviationBucket], get: impl Fn(&DeviationBucket) -> (f64, f64)) -> f64 {
+    buckets
+        .iter()
+        .map(|b| {
+            let (lo, hi) = get(b);
+            lo.abs().max(hi.abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Renders `deviation.svg`.
+pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportError> {
+    let err = plot_err(PLOT);
+    let b = &data.deviation;
+    let t_range = match (b.first(), b.last()) {
+        (Some(f), Some(l)) if l.t_end_s > f.t_start_s => f.t_start_s..l.t_end_s,
+        (Some(f), _) => f.t_start_s..f.t_start_s + 1.0,
+        _ => 0.0..1.0,
+    };
+    let stage_get: Stages<Getter> = Stages {
+        planned: |b| (b.min_mm.planned, b.max_mm.planned),
+        stepped: |b| (b.min_mm.stepped, b.max_mm.stepped),
+        nut: |b| (b.min_mm.nut, b.max_mm.nut),
+        head: |b| (b.min_mm.head, b.max_mm.head),
+    };
+    let budget_get: Budget<Getter> = Budget {
+        planner: |b| (b.budget_min_mm.planner, b.budget_max_mm.planner),
+        quantisation: |b| (b.budget_min_mm.quantisation, b.budget_max_mm.quantisation),
+        actuator: |b| (b.budget_min_mm.actuator, b.budget_max_mm.actuator),
+        structure: |b| (b.budget_min_mm.structure, b.budget_max_mm.structure),
+    };
+    let top_max = stage_get
+        .named()
+        .iter()
+        .map(|(_, g)| max_abs(b, **g))
+        .fold(0.0, f64::max);
+    let (unit, k) = unit_for(top_max);
+    let top: Vec<Series> = stage_get
+        .named()
+        .iter()
+        .zip(theme::STAGE_COLOURS)
+        .map(|((name, g), colour)| Series {
+            label: name,
+            colour,
+            points: zigzag(b, **g, k),
+        })
+        .collect();
+    let mut svg = String::new();
+    {
+        let height = TOP_PX + 4 * PANEL_PX + 40;
+        let root = SVGBackend::with_string(&mut svg, (WIDTH_PX, height)).into_drawing_area();
+        root.fill(&theme::WHITE).map_err(&err)?;
+        let root = root
+            .titled(
+                &format!("{}deviation against time", opts.title_prefix()),
+                theme::font(18),
+            )
+            .map_err(&err)?;
+        let (top_area, rest) = root.split_vertically(TOP_PX);
+        panel(
+            &top_area,
+            "contour error by stage (signed, left of travel positive)",
+            t_range.clone(),
+            &format!("contour error ({unit})"),
+            &top,
+            true,
+        )?;
+        let panels = rest.split_evenly((4, 1));
+        let titles = [
+            "planner: planned − commanded (normal component)",
+            "quantisation: stepped − planned (normal component)",
+            "actuator: nut − stepped (normal component)",
+            "structure: head − nut (normal component)",
+        ];
+        for (((name, g), area), (title, colour)) in budget_get
+            .named()
+            .iter()
+            .zip(&panels)
+            .zip(titles.iter().zip(theme::STAGE_COLOURS))
+        {
+            let (unit, k) = unit_for(max_abs(b, **g));
+            let s = [Series {
+                label: name,
+                colour,
+                points: zigzag(b, **g, k),
+            }];
+            panel(area, title, t_range.clone(), unit, &s, false)?;
+        }
+        root.present().map_err(&err)?;
+    }
+    Ok(svg)
+}

@@ -1,0 +1,265 @@
+//! `report.html`: one self-contained page (no scripts, no network) with the summary tables,
+//! the plots inlined as SVG and the worst places.
+
+use std::fmt::Write;
+
+use crate::compare::{ComparisonSummary, Metrics, Stages};
+
+use super::theme::fmt_sig;
+use super::RenderedPlots;
+
+const STYLE: &str = "body{font-family:system-ui,-apple-system,'Segoe UI',Helvetica,Arial,sans-serif;\
+margin:24px auto;max-width:1000px;color:#222;line-height:1.4}\
+h1{font-size:1.6em;margin-bottom:0.2em}h2{font-size:1.2em;margin-top:1.8em;border-bottom:1px solid #ddd}\
+table{border-collapse:collapse;margin:0.6em 0;font-size:0.9em}\
+th,td{padding:3px 9px;border-bottom:1px solid #e4e4e4;text-align:right}\
+th{background:#f4f4f4}td:first-child,th:first-child{text-align:left}\
+.note{color:#666;font-size:0.85em}figure{margin:1em 0}figure svg{max-width:100%;height:auto}\
+figcaption{color:#555;font-size:0.85em}";
+
+/// Escapes text for HTML content and attributes.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+fn num(v: Option<f64>) -> String {
+    v.map_or_else(|| "–".to_owned(), |v| fmt_sig(v, 4))
+}
+
+fn metric_cells(m: &Metrics) -> String {
+    format!(
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
+        num(m.max),
+        num(m.rms),
+        num(m.p95),
+        num(m.p99)
+    )
+}
+
+fn contour_table(out: &mut String, s: &ComparisonSummary) {
+    out.push_str(
+        "<table><tr><th rowspan=2>stage</th><th colspan=4>deposition</th>\
+         <th colspan=4>travel</th></tr><tr><th>max</th><th>RMS</th><th>p95</th><th>p99</th>\
+         <th>max</th><th>RMS</th><th>p95</th><th>p99</th></tr>",
+    );
+    let dep = s.contour_error_mm.deposition.named();
+    let tra = s.contour_error_mm.travel.named();
+    for ((name, d), (_, t)) in dep.iter().zip(tra.iter()) {
+        let _ = write!(
+            out,
+            "<tr><td>{name}</td>{}{}</tr>",
+            metric_cells(d),
+            metric_cells(t)
+        );
+    }
+    out.push_str("</table>");
+}
+
+fn budget_table(out: &mut String, s: &ComparisonSummary) {
+    out.push_str(
+        "<table><tr><th>term</th><th>difference</th><th>max</th><th>RMS</th><th>p95</th>\
+         <th>p99</th><th>mean normal</th></tr>",
+    );
+    let what = [
+        "planned − commanded",
+        "stepped − planned",
+        "nut − stepped",
+        "head − nut",
+    ];
+    for (((name, m), (_, n)), what) in s
+        .budget_mm
+        .named()
+        .iter()
+        .zip(s.budget_normal_mm.named().iter())
+        .zip(what)
+    {
+        let _ = write!(
+            out,
+            "<tr><td>{name}</td><td>{what}</td>{}<td>{}</td></tr>",
+            metric_cells(m),
+            num(n.mean)
+        );
+    }
+    out.push_str("</table>");
+}
+
+fn stage_row(name: &str, st: &Stages<Metrics>) -> String {
+    let mut row = format!("<tr><td>{}</td><td>{}</td>", escape(name), st.head.count);
+    for (_, m) in st.named() {
+        let _ = write!(row, "<td>{}</td>", num(m.max));
+    }
+    let _ = write!(
+        row,
+        "<td>{}</td><td>{}</td></tr>",
+        num(st.head.rms),
+        num(st.head.p99)
+    );
+    row
+}
+
+fn group_table(out: &mut String, first: &str, rows: impl Iterator<Item = String>) {
+    let _ = write!(
+        out,
+        "<table><tr><th>{first}</th><th>samples</th><th>planned max</th><th>stepped max</th>\
+         <th>nut max</th><th>head max</th><th>head RMS</th><th>head p99</th></tr>"
+    );
+    rows.for_each(|r| out.push_str(&r));
+    out.push_str("</table>");
+}
+
+fn worst_table(out: &mut String, s: &ComparisonSummary) {
+    out.push_str(
+        "<table><tr><th>#</th><th>line</th><th>layer</th><th>feature</th><th>t (s)</th>\
+         <th>x (mm)</th><th>y (mm)</th><th>head</th><th>nut</th><th>stepped</th>\
+         <th>planned</th></tr>",
+    );
+    for (i, w) in s.worst_places.iter().enumerate() {
+        let e = &w.contour_error_mm;
+        let _ = write!(
+            out,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td>\
+             <td>{:.3}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            i + 1,
+            w.line,
+            w.layer,
+            escape(&w.feature),
+            fmt_sig(w.t_s, 5),
+            w.head.x_mm,
+            w.head.y_mm,
+            fmt_sig(e.head, 4),
+            fmt_sig(e.nut, 4),
+            fmt_sig(e.stepped, 4),
+            fmt_sig(e.planned, 4)
+        );
+    }
+    out.push_str("</table>");
+}
+
+fn figure(out: &mut String, id: &str, svg: &str, caption: &str) {
+    let _ = write!(
+        out,
+        "<figure id=\"{id}\">{svg}<figcaption>{}</figcaption></figure>",
+        escape(caption)
+    );
+}
+
+/// The page.
+pub fn render(title: &str, s: &ComparisonSummary, plots: &RenderedPlots) -> String {
+    let mut o = String::new();
+    let _ = write!(
+        o,
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\">\
+         <title>stepflex report: {t}</title><style>{STYLE}</style></head><body>\
+         <h1>stepflex report{sep}{t}</h1>",
+        t = escape(title),
+        sep = if title.is_empty() { "" } else { ": " }
+    );
+    let _ = write!(
+        o,
+        "<p class=note>{} samples ({} deposition, {} travel, {} unmatched), {} moves, \
+         t = {} … {} s. Contour error: signed distance to the nearest commanded point \
+         (lines and true arcs), positive to the left of travel; max, p95 and p99 are of its \
+         magnitude, quantiles to {:.2} % (histogram). All values in mm.</p>",
+        s.samples.total,
+        s.samples.deposition,
+        s.samples.travel,
+        s.samples.unmatched,
+        s.pieces,
+        num(s.t_first_s),
+        num(s.t_last_s),
+        100.0 * s.method.quantile_relative_resolution
+    );
+    o.push_str("<h2>Contour error by stage (mm)</h2>");
+    contour_table(&mut o, s);
+    o.push_str("<h2>Error budget, deposition (mm)</h2>");
+    budget_table(&mut o, s);
+    figure(
+        &mut o,
+        "budget",
+        &plots.budget_svg,
+        "Error budget: max and RMS of each stage difference (log scale).",
+    );
+    if let Some(r) = &s.radial_deviation_mm {
+        let _ = write!(
+            o,
+            "<h2>Radial deviation (mm)</h2><p class=note>δr = |p − c| − R around \
+             c = ({:.4}, {:.4}) mm, R = {:.4} mm ({:?}); positive outside.</p>\
+             <table><tr><th>stage</th><th>min</th><th>max</th><th>RMS</th><th>p99 |δr|</th></tr>",
+            r.center.x_mm, r.center.y_mm, r.radius_mm, r.source
+        );
+        for (name, m) in r.stages.named() {
+            let _ = write!(
+                o,
+                "<tr><td>{name}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+                num(m.min_signed),
+                num(m.max_signed),
+                num(m.rms),
+                num(m.p99)
+            );
+        }
+        o.push_str("</table>");
+    }
+    o.push_str("<h2>Path</h2>");
+    figure(&mut o, "path", &plots.path_svg, "Commanded path and simulated head path, deviation amplified by the stated factor (worst layer).");
+    o.push_str("<h2>Deviation against time</h2>");
+    figure(&mut o, "deviation", &plots.deviation_svg, "Contour error of each stage, and each budget term's normal component, against time (min/max per time bucket).");
+    o.push_str("<h2>Worst places</h2>");
+    worst_table(&mut o, s);
+    o.push_str(
+        "<p class=note>Signed contour errors (mm) at the worst sample of each source line.</p>",
+    );
+    if !s.by_feature.is_empty() {
+        o.push_str("<h2>By feature (deposition, mm)</h2>");
+        group_table(
+            &mut o,
+            "feature",
+            s.by_feature.iter().map(|f| {
+                let name = if f.feature.is_empty() {
+                    "(untagged)"
+                } else {
+                    &f.feature
+                };
+                stage_row(name, &f.contour_error_mm)
+            }),
+        );
+    }
+    if !s.by_layer.is_empty() {
+        let mut layers: Vec<_> = s.by_layer.iter().collect();
+        layers.sort_by(|a, b| {
+            let key = |l: &&crate::compare::LayerErrors| l.contour_error_mm.head.max.unwrap_or(0.0);
+            key(b).total_cmp(&key(a))
+        });
+        let _ = write!(
+            o,
+            "<h2>Worst layers (deposition, mm; {} layers in all)</h2>",
+            layers.len()
+        );
+        group_table(
+            &mut o,
+            "layer",
+            layers
+                .iter()
+                .take(10)
+                .map(|l| stage_row(&l.layer.to_string(), &l.contour_error_mm)),
+        );
+    }
+    if !plots.layer_maps.is_empty() {
+        o.push_str("<h2>Layer maps</h2>");
+        for (name, svg) in &plots.layer_maps {
+            figure(&mut o, name.trim_end_matches(".svg"), svg, name);
+        }
+    }
+    o.push_str("</body></html>\n");
+    o
+}

@@ -1,0 +1,73 @@
+//! The look shared by all plots: palette, fonts, number formats.
+
+use plotters::style::{FontDesc, IntoFont, RGBColor, TextStyle};
+
+/// Generic family: the SVG names no installed font, the viewer picks its sans-serif.
+pub const FONT: &str = "sans-serif";
+
+pub const BLACK: RGBColor = RGBColor(0, 0, 0);
+pub const GREY: RGBColor = RGBColor(150, 150, 150);
+pub const LIGHT_GREY: RGBColor = RGBColor(215, 215, 215);
+pub const WHITE: RGBColor = RGBColor(255, 255, 255);
+
+/// One colour per stage, in data-flow order (planned, stepped, nut, head), from the
+/// colour-blind-safe palette of Okabe and Ito (2008). A budget term is drawn in the colour of
+/// the stage it ends at (planner → planned, ..., structure → head).
+pub const STAGE_COLOURS: [RGBColor; 4] = [
+    RGBColor(0, 114, 178),
+    RGBColor(230, 159, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(213, 94, 0),
+];
+
+/// The RMS bars' colour in the budget plot (the max bars use the stage colour).
+pub const RMS_COLOUR: RGBColor = RGBColor(86, 180, 233);
+
+pub fn font(size: u32) -> FontDesc<'static> {
+    (FONT, size).into_font()
+}
+
+pub fn text(size: u32) -> TextStyle<'static> {
+    TextStyle::from(font(size)).color(&BLACK)
+}
+
+/// `v` with `sig` significant digits, plain notation between 1e-3 and 1e4, else scientific.
+pub fn fmt_sig(v: f64, sig: usize) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let mag = v.abs().log10().floor() as i32;
+    if (-3..4).contains(&mag) {
+        let decimals = (sig as i32 - 1 - mag).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{:.*e}", sig.saturating_sub(1), v)
+    }
+}
+
+/// Short axis tick label.
+pub fn fmt_tick(v: f64) -> String {
+    if v.abs() < 1e-15 {
+        return "0".into();
+    }
+    let s = fmt_sig(v, 3);
+    // Trim "0.100" to "0.1" in plain notation.
+    if s.contains('.') && !s.contains('e') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
+/// "10⁴" for k = 4, with Unicode superscripts.
+pub fn pow10_label(k: i32) -> String {
+    const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut s = String::from("10");
+    if k < 0 {
+        s.push('⁻');
+    }
+    for d in k.unsigned_abs().to_string().bytes() {
+        s.push(SUP[(d - b'0') as usize]);
+    }
+    s
+}
