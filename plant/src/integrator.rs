@@ -267,9 +267,10 @@ impl ConstrainedAlpha {
         Ok(())
     }
 
-    /// ½ uᵀ K u.
-    pub fn strain_energy(&self) -> f64 {
-        0.5 * self.u.dot(&(&self.k * &self.u))
+    /// ½ uᵀ K u (uses a work buffer: no allocation).
+    pub fn strain_energy(&mut self) -> f64 {
+        self.w1.gemv(1.0, &self.k, &self.u, 0.0);
+        0.5 * self.u.dot(&self.w1)
     }
 }
 

@@ -281,6 +281,7 @@ impl Simulator {
     }
 
     fn make_output(&mut self) -> StepOutput {
+        let strain_energy_j = self.integ.strain_energy();
         let inp = self.input;
         let u = &self.integ.u;
         let v = &self.integ.v;
@@ -318,7 +319,7 @@ impl Simulator {
             leadscrew_force_x_n: lam.get(self.head_x_row).copied().unwrap_or(0.0),
             leadscrew_force_y1_n: fy1,
             leadscrew_force_y2_n: fy2,
-            strain_energy_j: self.integ.strain_energy(),
+            strain_energy_j,
             kinetic_energy_j: kinetic,
         }
     }
