@@ -25,7 +25,7 @@ use crate::codes;
 use crate::command::*;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
 use crate::options::{EMode, Options, Strictness};
-use crate::tokenizer::{tokenize, Extended, Word};
+use crate::tokenizer::{tokenize, Extended, Word, Words};
 
 /// Most commands one line may produce.
 pub const MAX_COMMANDS_PER_LINE: usize = 8;
@@ -48,6 +48,8 @@ pub struct LineOutput {
     pub warnings: Vec<Warning, MAX_WARNINGS_PER_LINE>,
     /// Every command code on the line, modal ones (G90, M82, G21) included, for statistics.
     pub codes: Vec<Code, MAX_COMMANDS_PER_LINE>,
+    /// The line's words (reused buffer, so that no line copies them around).
+    words: Words,
 }
 
 impl LineOutput {
@@ -83,12 +85,46 @@ struct State {
     /// Motion mode for lines of bare axis words: 0, 1, 2 or 3.
     motion: Option<u8>,
     tool: u32,
-    feature: Feature,
-    layer: u32,
-    layer_marker_seen: bool,
     /// Units of the moves made so far, `None` before the first move.
     moves_in_inches: Option<bool>,
     evidence: EModeEvidence,
+}
+
+/// Slicer annotations in force, kept apart from [`State`] because they change only on
+/// comment lines (and so need no copy per line).
+#[derive(Debug, Clone, Default)]
+struct Tags {
+    feature: Feature,
+    layer: u32,
+    layer_marker_seen: bool,
+}
+
+impl Tags {
+    /// Applies a slicer annotation found in a `;` comment.
+    fn apply(&mut self, comment: &[u8]) {
+        match parse_annotation(comment) {
+            Some(Annotation::Feature(name)) => {
+                let name = &name[..name.len().min(FEATURE_CAPACITY)];
+                let valid = match core::str::from_utf8(name) {
+                    Ok(s) => s,
+                    // Keep the valid prefix of a name cut inside a multi-byte character.
+                    Err(e) => core::str::from_utf8(&name[..e.valid_up_to()]).unwrap_or(""),
+                };
+                if self.feature.as_str() != valid {
+                    self.feature.clear();
+                    let _ = self.feature.push_str(valid);
+                }
+            }
+            Some(Annotation::LayerChange) => {
+                self.layer = self.layer.saturating_add(1);
+                self.layer_marker_seen = true;
+            }
+            Some(Annotation::LayerHeight) if !self.layer_marker_seen => {
+                self.layer = self.layer.saturating_add(1);
+            }
+            _ => {}
+        }
+    }
 }
 
 /// Modal G-code interpreter. See the module documentation for the rules.
@@ -96,26 +132,36 @@ struct State {
 pub struct Interpreter {
     options: Options,
     state: State,
+    tags: Tags,
 }
 
-/// The parameter words of one command (possibly spread over several runs of the line).
+/// The parameter words of one command: its own run of words, plus (rarely) the runs of
+/// parameterless mode codes on the same line.
 struct Params<'w> {
-    runs: Vec<&'w [Word], MAX_COMMANDS_PER_LINE>,
+    own: &'w [Word],
+    extra: Vec<&'w [Word], MAX_COMMANDS_PER_LINE>,
 }
 
 impl<'w> Params<'w> {
+    fn new(own: &'w [Word]) -> Self {
+        Params {
+            own,
+            extra: Vec::new(),
+        }
+    }
+
     fn get(&self, letter: u8) -> Option<&'w Word> {
-        self.runs
+        if let Some(w) = self.own.iter().find(|w| w.letter == letter) {
+            return Some(w);
+        }
+        self.extra
             .iter()
             .flat_map(|run| run.iter())
             .find(|w| w.letter == letter)
     }
 
     fn has_any(&self, letters: &[u8]) -> bool {
-        self.runs
-            .iter()
-            .flat_map(|run| run.iter())
-            .any(|w| letters.contains(&w.letter))
+        letters.iter().any(|&l| self.get(l).is_some())
     }
 }
 
@@ -143,7 +189,9 @@ impl Head {
 /// Per-line context: where errors point and where output goes.
 struct Ctx<'o> {
     line: u32,
-    out: &'o mut LineOutput,
+    commands: &'o mut Vec<Command, MAX_COMMANDS_PER_LINE>,
+    warnings: &'o mut Vec<Warning, MAX_WARNINGS_PER_LINE>,
+    codes: &'o mut Vec<Code, MAX_COMMANDS_PER_LINE>,
 }
 
 impl Ctx<'_> {
@@ -156,7 +204,7 @@ impl Ctx<'_> {
             line: self.line,
             kind,
         };
-        self.out.commands.push(command).map_err(|_| {
+        self.commands.push(command).map_err(|_| {
             self.err(column, ErrorCode::TooManyCommands)
                 .limit(MAX_COMMANDS_PER_LINE as f64)
         })
@@ -164,11 +212,11 @@ impl Ctx<'_> {
 
     fn warn(&mut self, warning: Warning) {
         // A line with more warnings than the buffer holds loses the extra ones.
-        let _ = self.out.warnings.push(warning);
+        let _ = self.warnings.push(warning);
     }
 
     fn count(&mut self, code: Code) {
-        let _ = self.out.codes.push(code);
+        let _ = self.codes.push(code);
     }
 }
 
@@ -177,6 +225,7 @@ impl Interpreter {
         Interpreter {
             options,
             state: State::default(),
+            tags: Tags::default(),
         }
     }
 
@@ -196,7 +245,7 @@ impl Interpreter {
 
     /// Current layer index (0 before the first layer marker).
     pub fn layer(&self) -> u32 {
-        self.state.layer
+        self.tags.layer
     }
 
     /// Active tool.
@@ -219,22 +268,43 @@ impl Interpreter {
         out: &mut LineOutput,
     ) -> Result<(), Error> {
         out.clear();
+        let LineOutput {
+            commands,
+            warnings,
+            codes,
+            words,
+        } = out;
         let mut state = self.state.clone();
-        let mut ctx = Ctx { line, out };
-        match self.run_line(&mut state, bytes, &mut ctx) {
-            Ok(()) => {
+        let mut ctx = Ctx {
+            line,
+            commands,
+            warnings,
+            codes,
+        };
+        match self.run_line(&mut state, bytes, words, &mut ctx) {
+            Ok(comment) => {
                 self.state = state;
+                if let Some(comment) = comment {
+                    self.tags.apply(comment);
+                }
                 Ok(())
             }
             Err(e) => {
-                ctx.out.commands.clear();
-                ctx.out.codes.clear();
+                ctx.commands.clear();
+                ctx.codes.clear();
                 Err(e)
             }
         }
     }
 
-    fn run_line(&self, st: &mut State, bytes: &[u8], ctx: &mut Ctx<'_>) -> Result<(), Error> {
+    /// Runs one line on `st`; returns its `;` comment for the annotations.
+    fn run_line<'b>(
+        &self,
+        st: &mut State,
+        bytes: &'b [u8],
+        words: &mut Words,
+        ctx: &mut Ctx<'_>,
+    ) -> Result<Option<&'b [u8]>, Error> {
         if bytes.len() > self.options.max_line_bytes {
             let column = u32::try_from(self.options.max_line_bytes + 1).unwrap_or(u32::MAX);
             return Err(ctx
@@ -242,7 +312,7 @@ impl Interpreter {
                 .value(bytes.len() as f64)
                 .limit(self.options.max_line_bytes as f64));
         }
-        let tokens = tokenize(bytes).map_err(|t| {
+        let tokens = tokenize(bytes, words).map_err(|t| {
             let mut e = ctx.err(t.column, t.code);
             e.letter = t.letter;
             e.value = t.found.map(f64::from);
@@ -265,13 +335,10 @@ impl Interpreter {
         }
         if let Some(ext) = tokens.extended {
             self.extended(&ext, ctx)?;
-        } else if !tokens.words.is_empty() {
-            self.words(st, &tokens.words, ctx)?;
+        } else if !words.is_empty() {
+            self.words(st, words, ctx)?;
         }
-        if let Some(comment) = tokens.comment {
-            apply_annotation(st, comment);
-        }
-        Ok(())
+        Ok(tokens.comment)
     }
 
     /// A Klipper extended command.
@@ -356,20 +423,22 @@ impl Interpreter {
             ));
         }
         for (k, head) in heads.iter().enumerate() {
-            let mut params = Params { runs: Vec::new() };
             let parameterless = head.letter == b'G'
                 && head.subcode.is_none()
                 && codes::is_parameterless_g(head.number);
-            if !parameterless || motion_head.is_none() {
-                let _ = params.runs.push(run_of(k));
-            }
-            if Some(k) == motion_head {
+            let own = if !parameterless || motion_head.is_none() {
+                run_of(k)
+            } else {
+                &[]
+            };
+            let mut params = Params::new(own);
+            if Some(k) == motion_head && heads.len() > 1 {
                 for (j, other) in heads.iter().enumerate() {
                     let other_parameterless = other.letter == b'G'
                         && other.subcode.is_none()
                         && codes::is_parameterless_g(other.number);
                     if j != k && other_parameterless {
-                        let _ = params.runs.push(run_of(j));
+                        let _ = params.extra.push(run_of(j));
                     }
                 }
             }
@@ -416,8 +485,7 @@ impl Interpreter {
     /// A line with no command word: bare axis words continue the modal motion (CNC style),
     /// a bare F sets the feed, anything else is a warning.
     fn orphan_line(&self, st: &mut State, words: &[Word], ctx: &mut Ctx<'_>) -> Result<(), Error> {
-        let mut params = Params { runs: Vec::new() };
-        let _ = params.runs.push(words);
+        let params = Params::new(words);
         if params.has_any(b"XYZEIJR") {
             if let Some(motion) = st.motion {
                 let head = Head {
@@ -677,8 +745,8 @@ impl Interpreter {
             rapid: code == 0,
             kind,
             tool: st.tool,
-            feature: st.feature.clone(),
-            layer: st.layer,
+            feature: self.tags.feature.clone(),
+            layer: self.tags.layer,
         };
         ctx.emit(head.column, CommandKind::Move(mv))
     }
@@ -976,30 +1044,4 @@ fn unknown(line: u32, head: &Head) -> Warning {
     w.number = Some(head.number);
     w.subcode = head.subcode;
     w
-}
-
-/// Applies a slicer annotation found in a `;` comment.
-fn apply_annotation(st: &mut State, comment: &[u8]) {
-    match parse_annotation(comment) {
-        Some(Annotation::Feature(name)) => {
-            let name = &name[..name.len().min(FEATURE_CAPACITY)];
-            let valid = match core::str::from_utf8(name) {
-                Ok(s) => s,
-                // Keep the valid prefix of a name cut inside a multi-byte character.
-                Err(e) => core::str::from_utf8(&name[..e.valid_up_to()]).unwrap_or(""),
-            };
-            if st.feature.as_str() != valid {
-                st.feature.clear();
-                let _ = st.feature.push_str(valid);
-            }
-        }
-        Some(Annotation::LayerChange) => {
-            st.layer = st.layer.saturating_add(1);
-            st.layer_marker_seen = true;
-        }
-        Some(Annotation::LayerHeight) if !st.layer_marker_seen => {
-            st.layer = st.layer.saturating_add(1);
-        }
-        _ => {}
-    }
 }

@@ -39,4 +39,4 @@ pub use options::{EMode, Options, Strictness};
 pub use reader::{CodeCounts, CommandReader, Diagnostics};
 #[cfg(feature = "std")]
 pub use summary::Summary;
-pub use tokenizer::{tokenize, Tokens, Word};
+pub use tokenizer::{tokenize, Tokens, Word, Words};

@@ -5,12 +5,12 @@
 //! axis, so `X1E5` is two words.
 //!
 //! # Algorithm
-//! The digits are accumulated into a `u64` mantissa `m` (up to 19 significant digits) with a
-//! decimal exponent `k`, so that the value is `m · 10^k`. When `m ≤ 2^53` and `|k| ≤ 22`
-//! both `m` and `10^|k|` are exact `f64`s, and one IEEE multiplication or division of two exact
+//! The digits are accumulated into a `u64` mantissa `m` (at most 19 digits, so it cannot
+//! overflow) with `k` digits after the point, so that the value is `m / 10^k`. When `m ≤ 2^53`
+//! and `k ≤ 22` both `m` and `10^k` are exact `f64`s, and one IEEE division of two exact
 //! operands is correctly rounded (Clinger 1990, "How to read floating point numbers
 //! accurately", the fast path). Every number a slicer writes (at most 15 significant digits)
-//! takes this path. Anything else (more than 15–16 significant digits) is handed to
+//! takes this path. Anything else (more digits) is handed to
 //! `core`'s `f64::from_str` on the same, already validated ASCII bytes, which is also correctly
 //! rounded; it runs on the number's few bytes, never on the whole line.
 
@@ -31,44 +31,23 @@ const MAX_MANTISSA_DIGITS: u32 = 19;
 /// Returns the value and the number of bytes consumed, or `None` when `bytes` does not start
 /// with a number (no digit before or after the optional point: `-`, `.`, `+.`).
 pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
-    let mut i = 0;
-    let negative = match bytes.first() {
-        Some(b'-') => {
-            i = 1;
-            true
-        }
-        Some(b'+') => {
-            i = 1;
-            false
-        }
-        _ => false,
-    };
+    let negative = bytes.first() == Some(&b'-');
+    let mut i = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
     let mut mantissa: u64 = 0;
-    let mut significant: u32 = 0;
-    let mut exponent: i32 = 0;
-    let mut digits = 0usize;
-    let mut truncated = false;
-
-    // Integer part.
+    let mut digits: u32 = 0;
+    // Integer part. Every digit (leading zeros too) is accumulated; more than
+    // `MAX_MANTISSA_DIGITS` of them would overflow and send the number to the slow path.
     while let Some(&b) = bytes.get(i) {
         let d = b.wrapping_sub(b'0');
         if d > 9 {
             break;
         }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
         digits += 1;
-        if significant < MAX_MANTISSA_DIGITS {
-            mantissa = mantissa * 10 + u64::from(d);
-            if mantissa != 0 {
-                significant += 1;
-            }
-        } else {
-            // Digit dropped from the mantissa: the value scales up by ten.
-            truncated |= d != 0;
-            exponent = exponent.saturating_add(1);
-        }
         i += 1;
     }
-    // Fraction part.
+    // Fraction part: each digit scales the value down by ten.
+    let mut fraction_digits: u32 = 0;
     if bytes.get(i) == Some(&b'.') {
         i += 1;
         while let Some(&b) = bytes.get(i) {
@@ -76,31 +55,20 @@ pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
             if d > 9 {
                 break;
             }
-            digits += 1;
-            if significant < MAX_MANTISSA_DIGITS {
-                mantissa = mantissa * 10 + u64::from(d);
-                if mantissa != 0 {
-                    significant += 1;
-                }
-                exponent = exponent.saturating_sub(1);
-            } else {
-                truncated |= d != 0;
-            }
+            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+            fraction_digits += 1;
             i += 1;
         }
     }
-    if digits == 0 {
+    let total = digits + fraction_digits;
+    if total == 0 {
         return None;
     }
-
-    let magnitude = if !truncated && mantissa <= MAX_EXACT_MANTISSA && exponent.unsigned_abs() <= 22
+    let magnitude = if total <= MAX_MANTISSA_DIGITS
+        && mantissa <= MAX_EXACT_MANTISSA
+        && fraction_digits <= 22
     {
-        let m = mantissa as f64;
-        if exponent >= 0 {
-            m * POW10[exponent as usize]
-        } else {
-            m / POW10[exponent.unsigned_abs() as usize]
-        }
+        mantissa as f64 / POW10[fraction_digits as usize]
     } else {
         slow_path(&bytes[..i])?.abs()
     };

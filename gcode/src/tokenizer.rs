@@ -80,14 +80,16 @@ impl TokenError {
     }
 }
 
-/// Everything found on one line.
+/// The words of one line, in a buffer the caller reuses from line to line.
+pub type Words = heapless::Vec<Word, MAX_WORDS>;
+
+/// Everything else found on one line (the words go to a [`Words`] buffer).
 #[derive(Debug, Default)]
 pub struct Tokens<'a> {
     /// `N` line number.
     pub line_number: Option<f64>,
     /// Checksum given after `*` (already verified to match).
     pub checksum: Option<u8>,
-    pub words: heapless::Vec<Word, MAX_WORDS>,
     pub extended: Option<Extended<'a>>,
     /// Free-text argument of a text command (`M117 Hello` → `Hello`), trimmed.
     pub text: Option<&'a [u8]>,
@@ -97,13 +99,6 @@ pub struct Tokens<'a> {
     pub program_marker: bool,
     /// Column of a `(` that is never closed.
     pub unclosed_comment: Option<u32>,
-}
-
-impl Tokens<'_> {
-    /// True when the line holds nothing to interpret (blank, comment only, `%`).
-    pub fn is_empty(&self) -> bool {
-        self.words.is_empty() && self.extended.is_none()
-    }
 }
 
 fn column_of(index: usize) -> u32 {
@@ -122,8 +117,10 @@ fn is_space(b: u8) -> bool {
     matches!(b, b' ' | b'\t' | b'\r' | b'\n' | 0x0B | 0x0C)
 }
 
-/// Tokenizes one line (without its line end; a trailing `\r` is tolerated).
-pub fn tokenize(bytes: &[u8]) -> Result<Tokens<'_>, TokenError> {
+/// Tokenizes one line (without its line end; a trailing `\r` is tolerated); `words` is
+/// cleared and receives the line's words.
+pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, TokenError> {
+    words.clear();
     let mut tokens = Tokens::default();
     let mut i = 0;
     while i < bytes.len() && is_space(bytes[i]) {
@@ -195,8 +192,7 @@ pub fn tokenize(bytes: &[u8]) -> Result<Tokens<'_>, TokenError> {
                     value,
                     column,
                 };
-                tokens
-                    .words
+                words
                     .push(word)
                     .map_err(|_| TokenError::new(ErrorCode::TooManyWords, i, Some(letter)))?;
                 if letter == b'M' && value.is_some_and(takes_text) {
@@ -204,7 +200,7 @@ pub fn tokenize(bytes: &[u8]) -> Result<Tokens<'_>, TokenError> {
                 }
             }
             _ if b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+') => {
-                let letter = tokens.words.last().map(|w| w.letter);
+                let letter = words.last().map(|w| w.letter);
                 return Err(TokenError::new(ErrorCode::BadNumber, i, letter));
             }
             _ => return Err(TokenError::new(ErrorCode::UnknownWordLetter, i, Some(b))),
