@@ -185,19 +185,24 @@ impl Simulator {
         Ok(sim)
     }
 
-    /// Replace the deformation state (u, u̇) at the current time and leadscrew state; the
-    /// acceleration is made consistent. `u` should satisfy the constraints G u = 0.
+    /// Replace the deformation state (u, u̇) at the current time and leadscrew state. `u`
+    /// should satisfy the constraints G u = 0.
+    ///
+    /// Start-up acceleration. The initial acceleration is that of the structure's own forces,
+    /// `M ü + Gᵀλ = −C u̇ − K u`, `G ü = 0` (zero from rest): the inertia load of the nominal
+    /// motion is taken as switched on just after t = 0. Reason: with β = 0.1 s every beam mode
+    /// is overdamped, and a load applied at t = 0 (the abrupt start) drives a boundary layer of
+    /// duration ~m/(βk), microseconds, in the fast roots −βω² that no practical step resolves.
+    /// Seeding the scheme with the instantaneous acceleration M⁻¹f of that layer leaves a
+    /// spurious sawtooth in the fast modes decaying only as ρ∞ⁿ (measured: a start-up peak
+    /// 5× too large at h = 10 ms for Ø20 mm, shrinking with h); starting from the structure's
+    /// own acceleration removes it, and the deviation then agrees between h and h/4 to 1e-3.
+    /// For free vibration (no load) the start is the exactly consistent one.
     pub fn set_state(&mut self, u: &DVector<f64>, v: &DVector<f64>) -> Result<(), PlantError> {
         let inp = self.input;
         self.check_range(&inp)?;
         self.cons.update(&self.mech, inp.x_m, inp.y_m);
-        self.mech.inertia_load(
-            inp.ax_m_s2,
-            inp.vx_m_s,
-            inp.ay_m_s2,
-            inp.vy_m_s,
-            &mut self.f,
-        );
+        self.f.fill(0.0);
         let t = self.time_s;
         self.integ
             .initialize(u, v, &self.f, self.cons.rows())

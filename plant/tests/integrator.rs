@@ -118,27 +118,46 @@ fn observed_convergence_order_is_two() {
     }
 }
 
-/// Two step sizes agree: the suggested step and a quarter of it give the circle deviation of
-/// the paper's rigid Ø10 model at 50 mm/s within 1 %.
+/// Two step sizes agree: the suggested step and a quarter of it give the circle deviation
+/// (max over the run, start-up included, and max after the first turn) within 1 %, for the
+/// paper's rigid and flexible models and a refined one, abrupt and ramped starts, 50 mm/s.
 #[test]
 fn suggested_step_resolves_the_circle_to_one_percent() {
-    let spec = MechanismSpec::paper_rigid(0.010);
-    let mut c = plant::CircleSpec::paper(spec, 0.05);
-    c.turns = 2.0;
-    c.start_up = StartUp::Ramp;
-    let coarse = plant::circle_experiment(&c).unwrap();
-    c.dt_s = Some(coarse.dt_s / 4.0);
-    let fine = plant::circle_experiment(&c).unwrap();
-    let (a, b) = (
-        coarse.max_abs_deviation_after_first_turn_m,
-        fine.max_abs_deviation_after_first_turn_m,
-    );
-    println!(
-        "dt {:.3e} s: {a:.6e} m; dt/4: {b:.6e} m; rel {:.2e}",
-        coarse.dt_s,
-        (a / b - 1.0).abs()
-    );
-    assert!((a / b - 1.0).abs() < 0.01);
+    for (spec, start_up) in [
+        (MechanismSpec::paper_rigid(0.010), StartUp::Ramp),
+        (MechanismSpec::paper_rigid(0.020), StartUp::Abrupt),
+        (
+            MechanismSpec::paper_flexible(0.005, 29.7e3),
+            StartUp::Abrupt,
+        ),
+        (
+            MechanismSpec::paper_rigid(0.015).with_elements_per_beam(4),
+            StartUp::Abrupt,
+        ),
+    ] {
+        let mut c = plant::CircleSpec::paper(spec, 0.05);
+        c.turns = 2.0;
+        c.start_up = start_up;
+        let coarse = plant::circle_experiment(&c).unwrap();
+        c.dt_s = Some(coarse.dt_s / 4.0);
+        let fine = plant::circle_experiment(&c).unwrap();
+        let pairs = [
+            (coarse.max_abs_deviation_m, fine.max_abs_deviation_m),
+            (
+                coarse.max_abs_deviation_after_first_turn_m,
+                fine.max_abs_deviation_after_first_turn_m,
+            ),
+        ];
+        for (a, b) in pairs {
+            println!(
+                "{start_up:?} N = {}: dt {:.3e} s: {a:.6e} m; dt/4: {b:.6e} m; rel {:.2e}",
+                spec.elements_per_beam,
+                coarse.dt_s,
+                (a / b - 1.0).abs()
+            );
+            assert!((a / b - 1.0).abs() < 0.01);
+        }
+    }
 }
 
 /// A NaN input is reported as divergence with the time, never returned as output.
