@@ -1,8 +1,10 @@
 //! Runs the paper's Fig. 8 grid (4 beam diameters × 4 speeds × 4 supports, ten turns each) and
-//! prints the maximum deviation of each case and the total wall time.
+//! prints the maximum deviation of each case and the total wall time, on one thread and then
+//! spread over the available cores (std threads, one case per task).
 //!
 //! `cargo run --release -p plant --example paper_grid [abrupt|ramp] [elements_per_beam]`
 
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use plant::{circle_experiment, CircleSpec, MechanismSpec, StartUp};
@@ -52,8 +54,40 @@ fn main() -> Result<(), plant::PlantError> {
     }
     let wall = t0.elapsed().as_secs_f64();
     println!(
-        "64 cases, {steps} steps, wall {wall:.3} s ({:.2} µs/step)",
+        "64 cases, {steps} steps, wall {wall:.3} s on one thread ({:.2} µs/step)",
         wall / steps as f64 * 1e6
+    );
+
+    // The same grid over all cores.
+    let cases: Vec<(MechanismSpec, f64)> = supports
+        .iter()
+        .flat_map(|(_, k)| diameters_m.iter().map(move |&d| (*k, d)))
+        .map(|(k, d)| {
+            match k {
+                None => MechanismSpec::paper_rigid(d),
+                Some(k) => MechanismSpec::paper_flexible(d, k),
+            }
+            .with_elements_per_beam(n)
+        })
+        .flat_map(|m| speeds_m_s.iter().map(move |&v| (m, v)))
+        .collect();
+    let threads = std::thread::available_parallelism().map_or(1, |t| t.get());
+    let next = AtomicUsize::new(0);
+    let t0 = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&(m, v)) = cases.get(i) else { break };
+                let mut spec = CircleSpec::paper(m, v);
+                spec.start_up = start_up;
+                circle_experiment(&spec).expect("grid case");
+            });
+        }
+    });
+    println!(
+        "64 cases on {threads} threads: wall {:.3} s",
+        t0.elapsed().as_secs_f64()
     );
     Ok(())
 }
