@@ -4,21 +4,24 @@
 //! element per beam, max |deviation| over ten turns at 20 mm diameter, centre (150, 150) mm;
 //! measured with this code, generalised-α ρ∞ = 0.8 at the suggested step):
 //!
-//! | case                         | paper          | equations (this code) |
-//! |------------------------------|----------------|-----------------------|
-//! | rigid, Ø5, 10 mm/s           | 0.17 µm        | 0.065 µm              |
-//! | rigid, Ø10, 50 mm/s          | < 3.6 µm       | 0.086 µm (holds)      |
-//! | flexible 297 kN/m, Ø5, 10 mm/s | 0.019 µm     | 0.067 µm              |
-//! | flexible 297 kN/m, Ø10, 50 mm/s | < 0.4 µm    | 0.117 µm (holds)      |
+//! | case                            | paper    | paper's equations (N = 1) | refined N = 16 |
+//! |---------------------------------|----------|---------------------------|----------------|
+//! | rigid, Ø5, 10 mm/s              | 0.17 µm  | 0.065 µm                  | 0.087 µm       |
+//! | rigid, Ø10, 50 mm/s             | < 3.6 µm | 0.086 µm (bound holds)    | 0.118 µm       |
+//! | flexible 297 kN/m, Ø5, 10 mm/s  | 0.019 µm | 0.067 µm                  | 0.088 µm       |
+//! | flexible 297 kN/m, Ø10, 50 mm/s | < 0.4 µm | 0.117 µm (bound holds)    | 0.197 µm       |
 //!
-//! Not reproduced: the absolute values of 0.17 and 0.019 µm, and the paper's claim that the
-//! flexible support *lowers* the deviation (its equations, solved here, give a slightly higher
-//! deviation with 297 kN/m springs in series with the beams, as a static compliance argument
-//! demands; the quasi-static test in `circle.rs` confirms the integrator against that
-//! compliance). Both printed values are quasi-static: the response is overdamped (β = 0.1 s)
-//! and follows m·v²/R × compliance with a lag ~β. The paper's values are larger than any
-//! quasi-static reading of its own equations; the unstated α, the DASSL start-up from an
-//! inconsistent initial velocity, or plotting units are possible causes, not verifiable here.
+//! (N = 16 values from `cargo run --release -p plant --example paper_grid abrupt 16`.)
+//!
+//! Not reproduced: the absolute values 0.17 µm (2.6× above what the equations give) and
+//! 0.019 µm (3.5× below), and with them the paper's claim that the flexible support *lowers*
+//! the deviation: its equations, solved here, give a slightly higher deviation with 297 kN/m
+//! springs in series with the beams, as the static compliance demands (the quasi-static test in
+//! `circle.rs` confirms the integrator against that compliance to 0.01 %). The response is
+//! overdamped (β = 0.1 s) and follows m·v²/R × compliance with a lag ~β, so neither the time
+//! step nor the start-up (abrupt and ramped agree here to 0.1 %) explains the gap; the unstated
+//! α, the DASSL start from an inconsistent initial velocity, or plotting units are possible
+//! causes that cannot be checked from the paper.
 //! Reproduced: two peaks per revolution; rigid deviation rises with speed and falls with
 //! diameter; with 297 kN/m a larger diameter raises the deviation (Ø10 → Ø15 → Ø20); 29.7 kN/m
 //! raises it in every condition, Ø10 staying lowest; with 2970 kN/m a smaller diameter costs
