@@ -92,6 +92,7 @@ pub struct Simulator {
     y_force: [YForce; 2],
     kin: [f64; 3],
     output: StepOutput,
+    failed: Option<PlantError>,
 }
 
 impl Simulator {
@@ -178,6 +179,7 @@ impl Simulator {
             y_force,
             kin,
             output: StepOutput::default(),
+            failed: None,
             mech,
         };
         let zero = DVector::zeros(n);
@@ -203,6 +205,7 @@ impl Simulator {
         self.check_range(&inp)?;
         self.cons.update(&self.mech, inp.x_m, inp.y_m);
         self.f.fill(0.0);
+        self.failed = None;
         let t = self.time_s;
         self.integ
             .initialize(u, v, &self.f, self.cons.rows())
@@ -236,7 +239,23 @@ impl Simulator {
     }
 
     /// Advance by one time step to the leadscrew state `input` at the new time.
+    ///
+    /// A contact point off a beam is rejected before anything changes. Divergence and singular
+    /// constraints leave the state unusable: the error is returned again on every later call
+    /// (until [`Simulator::set_state`] restarts from a given state), so no garbage escapes.
     pub fn step(&mut self, input: &LeadscrewState) -> Result<StepOutput, PlantError> {
+        if let Some(e) = &self.failed {
+            return Err(e.clone());
+        }
+        let r = self.advance(input);
+        if let Err(e @ (PlantError::Diverged { .. } | PlantError::SingularConstraints { .. })) = &r
+        {
+            self.failed = Some(e.clone());
+        }
+        r
+    }
+
+    fn advance(&mut self, input: &LeadscrewState) -> Result<StepOutput, PlantError> {
         let t1 = self.time_s + self.integ.step_size();
         self.check_range(input).map_err(|e| match e {
             PlantError::ContactOutOfRange {
