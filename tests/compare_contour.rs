@@ -370,3 +370,42 @@ fn memory_stays_flat_over_a_long_program() {
     assert!(out.plot_data.layers.len() <= 4);
     assert!(out.plot_data.deviation.len() <= 1500);
 }
+
+/// A chord program with vertices rounded to 0.1 µm, as slicers write them: the fitted centre is
+/// good to that rounding (0.05 µm), and the samples that arrive before the circle is known are
+/// measured too. Along each chord δr runs from 0 at the vertices to −sagitta mid-chord.
+#[test]
+fn rounded_chord_program_gives_the_radial_deviation_of_every_sample() {
+    let c = Point::new(150.0, 150.0);
+    let r_mm = 10.0;
+    let step = 5f64.to_radians();
+    let round = |v: f64| (v * 1e4).round() / 1e4;
+    let v = |k: usize| {
+        let a = -step * k as f64;
+        Point::new(
+            round(c.x_mm + r_mm * a.cos()),
+            round(c.y_mm + r_mm * a.sin()),
+        )
+    };
+    let mut cmp = Comparison::new(ComparisonOptions::default());
+    let mut t = 0.0;
+    let mut n_samples = 0;
+    for k in 0..144 {
+        let idx = cmp.push_move(&line_move(v(k), v(k + 1)), k as u32 + 1);
+        for j in 0..50 {
+            let p = v(k).plus(v(k + 1).minus(v(k)).scale(j as f64 / 50.0));
+            cmp.push_sample(&sample(p, idx, t));
+            t += 1e-3;
+            n_samples += 1;
+        }
+    }
+    let r = cmp.finish().summary.radial_deviation_mm.unwrap();
+    assert_eq!(r.source, CircleSource::Chords);
+    assert!(r.center.distance_mm(c) < 5e-5, "{:?}", r.center);
+    assert!((r.radius_mm - r_mm).abs() < 5e-5);
+    assert_eq!(r.stages.head.count, n_samples);
+    let sagitta_mm = r_mm * (1.0 - (step / 2.0).cos());
+    // Mid-chord samples only at j = 25 of 50: the minimum is the sagitta.
+    assert!((r.stages.planned.min_signed.unwrap() + sagitta_mm).abs() < 1e-4);
+    assert!(r.stages.planned.max_signed.unwrap().abs() < 1e-4);
+}

@@ -17,6 +17,7 @@
 //! ```
 
 pub mod budget;
+pub mod circle_fit;
 pub mod comparison;
 pub mod histogram;
 pub mod path;

@@ -3,13 +3,15 @@
 //!
 //! The circle is either given by the caller or recognised from the deposition pieces as they
 //! are pushed: arcs sharing one centre and radius, or chords whose end points all lie on one
-//! circle (fitted through the first three distinct vertices) and which each subtend at most
-//! [`MAX_CHORD_ANGLE_RAD`], so a rectangle (whose corners are concyclic) is not a circle. A
-//! later deposition piece off that circle rejects it. Only deposition samples are counted, and
-//! only from the moment a circle is known (a chord program needs three vertices first).
+//! circle and which each subtend at most [`MAX_CHORD_ANGLE_RAD`], so a rectangle (whose
+//! corners are concyclic) is not a circle. For chords the circle is a least-squares fit
+//! ([`super::circle_fit`]) through the vertices of the first half turn; deposition samples
+//! arriving meanwhile are held back (up to 200 000) and measured once the circle is known. A
+//! later deposition piece off the circle rejects it. Only deposition samples are counted.
 
 use serde::Serialize;
 
+use super::circle_fit::CircleFit;
 use super::piece::{Piece, PieceKind, PieceShape};
 use super::point::Point;
 use super::stages::Stages;
@@ -43,14 +45,27 @@ pub struct RadialDeviation {
     pub center: Point,
     pub radius_mm: f64,
     pub source: CircleSource,
+    /// Deposition samples before the circle was known that could not be held back.
+    pub unmeasured_samples: u64,
     /// δr per stage over deposition samples, mm (signed: positive outside the circle).
     pub stages: Stages<Metrics>,
 }
 
+/// Chords kept while a circle program is being recognised, to check them once it is.
+const MAX_PENDING_CHORDS: usize = 1024;
+/// Deposition samples held back until the circle is known (then measured against it).
+const MAX_PENDING_SAMPLES: usize = 200_000;
+
 #[derive(Debug, Clone, PartialEq)]
 enum State {
-    /// Deposition vertices seen so far (up to three distinct), no circle yet.
-    Collecting(Vec<Point>),
+    /// Chord vertices being fitted until they cover half a turn of the fitted circle.
+    Collecting {
+        fit: CircleFit,
+        chords: Vec<(Point, Point)>,
+        length_mm: f64,
+    },
+    /// The caller gave the centre; the radius comes from the first deposition vertex.
+    CenterGiven(Point),
     Known(Circle, CircleSource),
     Rejected,
 }
@@ -59,31 +74,39 @@ enum State {
 #[derive(Debug, Clone)]
 pub struct RadialTracker {
     state: State,
-    fixed: bool,
     stages: Stages<Accumulator>,
+    /// Deposition samples seen before the circle was known (chord programs).
+    pending: Vec<Stages<Point>>,
+    /// Samples that could not be held back (not counted).
+    dropped_samples: u64,
 }
 
 impl RadialTracker {
     /// Recognise the circle from the program.
     pub fn detect() -> Self {
-        Self::with_state(State::Collecting(Vec::new()), false)
+        Self::with_state(State::Collecting {
+            fit: CircleFit::default(),
+            chords: Vec::new(),
+            length_mm: 0.0,
+        })
     }
 
     /// Use this circle and never reject it.
     pub fn given(circle: Circle) -> Self {
-        Self::with_state(State::Known(circle, CircleSource::Given), true)
+        Self::with_state(State::Known(circle, CircleSource::Given))
     }
 
     /// Use this centre; the radius is taken from the first deposition vertex.
     pub fn given_center(center: Point) -> Self {
-        Self::with_state(State::Collecting(vec![center]), true)
+        Self::with_state(State::CenterGiven(center))
     }
 
-    fn with_state(state: State, fixed: bool) -> Self {
+    fn with_state(state: State) -> Self {
         Self {
             state,
-            fixed,
             stages: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
+            pending: Vec::new(),
+            dropped_samples: 0,
         }
     }
 
@@ -106,19 +129,21 @@ impl RadialTracker {
                     State::Rejected
                 }
             }
-            State::Collecting(points) if self.fixed => {
-                // points[0] is the given centre.
-                let center = points[0];
+            State::CenterGiven(center) => {
                 let circle = Circle {
                     center,
                     radius_mm: piece.start().distance_mm(center),
                 };
                 State::Known(circle, CircleSource::Given)
             }
-            State::Collecting(mut points) => match piece.shape {
+            State::Collecting {
+                mut fit,
+                mut chords,
+                mut length_mm,
+            } => match piece.shape {
                 PieceShape::Arc {
                     center, radius_mm, ..
-                } if points.is_empty() => {
+                } if fit.count() == 0 => {
                     let circle = Circle {
                         center,
                         radius_mm: radius_mm.abs(),
@@ -127,26 +152,39 @@ impl RadialTracker {
                 }
                 PieceShape::Arc { .. } => State::Rejected,
                 PieceShape::Line { from, to } => {
-                    for p in [from, to] {
-                        if points.iter().all(|q| q.distance_mm(p) > 1e-6) {
-                            points.push(p);
-                        }
+                    if fit.count() == 0 {
+                        fit.add(from);
                     }
-                    if points.len() >= 3 {
-                        match circumcircle(points[0], points[1], points[2]) {
-                            Some(c)
-                                if chord_ok(points[0], points[1], c) && chord_ok(from, to, c) =>
-                            {
+                    fit.add(to);
+                    if chords.len() < MAX_PENDING_CHORDS {
+                        chords.push((from, to));
+                    }
+                    length_mm += from.distance_mm(to);
+                    match fit.circle() {
+                        // Half a turn covered: the fit is final once its chords agree.
+                        Some(c) if length_mm >= std::f64::consts::PI * c.radius_mm => {
+                            if chords.iter().all(|(a, b)| chord_ok(*a, *b, c)) {
                                 State::Known(c, CircleSource::Chords)
+                            } else {
+                                State::Rejected
                             }
-                            _ => State::Rejected,
                         }
-                    } else {
-                        State::Collecting(points)
+                        Some(c) if !chord_ok(from, to, c) && fit.count() >= 4 => State::Rejected,
+                        _ => State::Collecting {
+                            fit,
+                            chords,
+                            length_mm,
+                        },
                     }
                 }
             },
         };
+        if let State::Known(..) = self.state {
+            let pending = std::mem::take(&mut self.pending);
+            pending.iter().for_each(|p| self.push_sample(p));
+        } else if self.state == State::Rejected {
+            self.pending = Vec::new();
+        }
     }
 
     /// The circle in use, if any.
@@ -159,9 +197,19 @@ impl RadialTracker {
 
     /// Adds the radial deviation of one deposition sample's stage positions.
     pub fn push_sample(&mut self, positions: &Stages<Point>) {
-        if let Some(c) = self.circle() {
-            let dr = positions.map(|p| p.distance_mm(c.center) - c.radius_mm);
-            self.stages.zip_mut(&dr, |acc, v| acc.add(*v));
+        match (&self.state, self.circle()) {
+            (_, Some(c)) => {
+                let dr = positions.map(|p| p.distance_mm(c.center) - c.radius_mm);
+                self.stages.zip_mut(&dr, |acc, v| acc.add(*v));
+            }
+            (State::Collecting { .. } | State::CenterGiven(_), None) => {
+                if self.pending.len() < MAX_PENDING_SAMPLES {
+                    self.pending.push(*positions);
+                } else {
+                    self.dropped_samples += 1;
+                }
+            }
+            _ => {}
         }
     }
 
@@ -171,6 +219,7 @@ impl RadialTracker {
                 center: circle.center,
                 radius_mm: circle.radius_mm,
                 source,
+                unmeasured_samples: self.dropped_samples,
                 stages: self.stages.map(Accumulator::metrics),
             }),
             _ => None,
@@ -195,23 +244,4 @@ fn chord_ok(from: Point, to: Point, c: Circle) -> bool {
         .clamp(0.0, 1.0)
         .asin();
     on(from) && on(to) && 2.0 * half_angle <= MAX_CHORD_ANGLE_RAD + 1e-9
-}
-
-/// Circle through three points, `None` when they are (nearly) collinear.
-fn circumcircle(a: Point, b: Point, c: Point) -> Option<Circle> {
-    let ab = b.minus(a);
-    let ac = c.minus(a);
-    let d = 2.0 * ab.cross(ac);
-    if d.abs() < 1e-12 * (ab.dot(ab) + ac.dot(ac)).max(1e-30) {
-        return None;
-    }
-    let ab2 = ab.dot(ab);
-    let ac2 = ac.dot(ac);
-    let ux = (ac.y_mm * ab2 - ab.y_mm * ac2) / d;
-    let uy = (ab.x_mm * ac2 - ac.x_mm * ab2) / d;
-    let center = a.plus(Point::new(ux, uy));
-    Some(Circle {
-        center,
-        radius_mm: center.distance_mm(a),
-    })
 }

@@ -1,0 +1,148 @@
+//! The comparison and reports on real co-simulation runs of the example programs on the
+//! default machine (`fabathome-model1`).
+//!
+//! Set `STEPFLEX_REPORT_DIR` to keep the reports for viewing.
+
+use std::path::PathBuf;
+
+use stepflex::cli::run::{execute, RunArgs, RunResult};
+use stepflex::machine;
+use stepflex::report::{self, ReportOptions};
+
+fn args(file: &str) -> RunArgs {
+    RunArgs {
+        file: PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/gcode")
+            .join(file),
+        machine: machine::DEFAULT_PRESET.to_owned(),
+        set: Vec::new(),
+        out: None,
+        pace: None,
+        ideal: false,
+        rigid_structure: false,
+        dt: None,
+        trace_hz: 200.0,
+        speed: None,
+        strict: false,
+        json: false,
+        quiet: true,
+    }
+}
+
+fn run(a: &RunArgs) -> RunResult {
+    let profile = machine::load(&a.machine, &a.set).unwrap();
+    execute(a, &profile, None).unwrap()
+}
+
+fn keep(name: &str, r: &RunResult, opts: &ReportOptions) {
+    let Some(dir) = std::env::var_os("STEPFLEX_REPORT_DIR") else {
+        let rendered = report::render_all(&r.comparison.summary, &r.comparison.plot_data, opts);
+        assert!(rendered.is_ok());
+        return;
+    };
+    let dir = PathBuf::from(dir).join(name);
+    report::write_all(&dir, &r.comparison.summary, &r.comparison.plot_data, opts).unwrap();
+}
+
+/// fabathome-model1 runs segments at constant speed without acceleration ramps, so the
+/// planner follows the commanded rectangle exactly; the steps of 0.150 mm put the stepped
+/// position within half a step per axis of it; the worst places are at the corners, where the
+/// nut overshoots after the step that turns the corner; the structure adds tenths of a
+/// micrometre. The plant-only run (`--ideal`: nuts follow the planned trajectory) has no
+/// quantisation or actuator term, and a smaller structure term than the stepped run, whose steps
+/// excite the structure (both printed; no equality is asserted).
+#[test]
+fn rectangle_on_the_default_machine() {
+    let r = run(&args("rectangle.gcode"));
+    let s = &r.comparison.summary;
+    let b = &s.budget_mm;
+    let half_step_mm = 0.150 / 2.0;
+    assert!(b.planner.max.unwrap() < 1e-9, "{:?}", b.planner);
+    let q = b.quantisation.max.unwrap();
+    assert!(
+        q <= half_step_mm * 2f64.sqrt() + 1e-9 && q > 0.5 * half_step_mm,
+        "{q}"
+    );
+    let structure_rms = b.structure.rms.unwrap();
+    assert!(
+        structure_rms < 0.05 * b.quantisation.rms.unwrap(),
+        "{structure_rms}"
+    );
+    // Unmatched: samples before the first XY move (homing, the Z move), never deposition.
+    assert!(
+        s.samples.deposition > 0 && s.samples.unmatched < s.samples.travel,
+        "{:?}",
+        s.samples
+    );
+    assert!(s.worst_places.len() >= 4);
+    let corners = [
+        (130.0, 140.0),
+        (170.0, 140.0),
+        (170.0, 160.0),
+        (130.0, 160.0),
+    ];
+    for w in &s.worst_places[..4] {
+        let near = corners
+            .iter()
+            .map(|(x, y)| (w.head.x_mm - x).hypot(w.head.y_mm - y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(near < 0.5, "worst place off the corners: {w:?}");
+    }
+
+    let ideal = run(&RunArgs {
+        ideal: true,
+        ..args("rectangle.gcode")
+    });
+    let bi = &ideal.comparison.summary.budget_mm;
+    assert!(bi.quantisation.max.unwrap() < 1e-9 && bi.actuator.max.unwrap() < 1e-9);
+    let structure_ideal_rms = bi.structure.rms.unwrap();
+    eprintln!(
+        "structure RMS: stepped run {structure_rms:.3e} mm, plant-only {structure_ideal_rms:.3e} mm; \
+         max {:.3e} / {:.3e} mm",
+        b.structure.max.unwrap(),
+        bi.structure.max.unwrap()
+    );
+    for w in &s.worst_places {
+        eprintln!(
+            "worst line {} at ({:.3}, {:.3}): {:.4} mm",
+            w.line, w.head.x_mm, w.head.y_mm, w.head_abs_mm
+        );
+    }
+    keep(
+        "rectangle",
+        &r,
+        &ReportOptions {
+            title: "rectangle.gcode".into(),
+            ..Default::default()
+        },
+    );
+    keep(
+        "rectangle-structure",
+        &ideal,
+        &ReportOptions {
+            title: "rectangle.gcode, plant only".into(),
+            path_deviation: stepflex::report::PathDeviation::Structure,
+            ..Default::default()
+        },
+    );
+}
+
+#[test]
+fn circle_on_the_default_machine() {
+    for file in ["circle.gcode", "circle-chords.gcode"] {
+        let r = run(&args(file));
+        let s = &r.comparison.summary;
+        eprintln!(
+            "{file}: {}",
+            serde_json::to_string_pretty(&s.radial_deviation_mm).unwrap()
+        );
+        keep(
+            file.trim_end_matches(".gcode"),
+            &r,
+            &ReportOptions {
+                title: file.into(),
+                ..Default::default()
+            },
+        );
+    }
+}
