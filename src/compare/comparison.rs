@@ -311,7 +311,8 @@ impl Comparison {
     }
 
     fn keep_layer(&mut self, trace: LayerTrace) {
-        if trace.samples.items().is_empty() {
+        // A layer map shows deposition: layers of travel only (before the first layer) go.
+        if !trace.samples.items().iter().any(|p| p.depositing) {
             return;
         }
         self.kept_layers.push(trace);

@@ -59,8 +59,13 @@ pub fn fmt_tick(v: f64) -> String {
     }
 }
 
-/// "10⁴" for k = 4, with Unicode superscripts.
+/// "10⁴" for k = 4, with Unicode superscripts ("1" for 0, "10" for 1).
 pub fn pow10_label(k: i32) -> String {
+    match k {
+        0 => return "1".into(),
+        1 => return "10".into(),
+        _ => {}
+    }
     const SUP: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
     let mut s = String::from("10");
     if k < 0 {
