@@ -10,7 +10,7 @@
 use crate::{error::PlantError, modal::modal, spec::MechanismSpec, spec::SupportKind};
 
 /// Largest step ever suggested, s.
-pub const MAX_SUGGESTED_STEP_S: f64 = 0.01;
+pub const MAX_SUGGESTED_STEP_S: f64 = 0.025;
 
 /// Suggested fixed time step for `spec` driven by inputs of bandwidth `input_bandwidth_hz`.
 pub fn suggest_time_step(spec: &MechanismSpec, input_bandwidth_hz: f64) -> Result<f64, PlantError> {
@@ -23,11 +23,11 @@ pub fn suggest_time_step(spec: &MechanismSpec, input_bandwidth_hz: f64) -> Resul
     }
     let mut h = MAX_SUGGESTED_STEP_S.min(1.0 / (40.0 * input_bandwidth_hz));
     if spec.rayleigh_beta_s > 0.0 {
-        h = h.min(spec.rayleigh_beta_s / 10.0);
+        h = h.min(spec.rayleigh_beta_s / 4.0);
     }
     if let SupportKind::Spring { beta_s_s, .. } = spec.support.kind {
         if beta_s_s > 0.0 {
-            h = h.min(beta_s_s / 10.0);
+            h = h.min(beta_s_s / 4.0);
         }
     }
     let x = 0.5 * spec.central.length_m;

@@ -120,22 +120,26 @@ fn observed_convergence_order_is_two() {
 
 /// Two step sizes agree: the suggested step and a quarter of it give the circle deviation
 /// (max over the run, start-up included, and max after the first turn) within 1 %, for the
-/// paper's rigid and flexible models and a refined one, abrupt and ramped starts, 50 mm/s.
+/// paper's rigid and flexible models and a refined one, abrupt and ramped starts, 10 and
+/// 50 mm/s (suggested steps 25 ms and 15.6 ms).
 #[test]
 fn suggested_step_resolves_the_circle_to_one_percent() {
-    for (spec, start_up) in [
-        (MechanismSpec::paper_rigid(0.010), StartUp::Ramp),
-        (MechanismSpec::paper_rigid(0.020), StartUp::Abrupt),
+    for (spec, start_up, speed) in [
+        (MechanismSpec::paper_rigid(0.010), StartUp::Ramp, 0.05),
+        (MechanismSpec::paper_rigid(0.010), StartUp::Abrupt, 0.01),
+        (MechanismSpec::paper_rigid(0.020), StartUp::Abrupt, 0.05),
         (
             MechanismSpec::paper_flexible(0.005, 29.7e3),
             StartUp::Abrupt,
+            0.05,
         ),
         (
             MechanismSpec::paper_rigid(0.015).with_elements_per_beam(4),
             StartUp::Abrupt,
+            0.05,
         ),
     ] {
-        let mut c = plant::CircleSpec::paper(spec, 0.05);
+        let mut c = plant::CircleSpec::paper(spec, speed);
         c.turns = 2.0;
         c.start_up = start_up;
         let coarse = plant::circle_experiment(&c).unwrap();
