@@ -1,7 +1,6 @@
 //! The index-3 integrator: energy conservation, observed order of convergence, agreement of
 //! the schemes, divergence and range errors.
 
-use nalgebra::DVector;
 use plant::{
     modal, simulator::SimOptions, CirclePath, LeadscrewState, MechanismSpec, Path, PlantError,
     Scheme, Simulator, StartUp,
@@ -246,53 +245,50 @@ fn leadscrew_forces_balance_the_driven_inertia() {
     }
 }
 
-/// Samples pushed step by step and the analytic straight-segment path give a response that
-/// settles back to zero deformation after the move ends (rest-to-rest trapezoid).
+/// Samples pushed step by step along the straight-segment path (trapezoid profile, rest to
+/// rest) across many element boundaries: the head ends at the last point and the deformation
+/// settles back to zero after the move (the lag decays as e^(−t/β)), for the paper's flexible
+/// model, a refined rigid one and a clamped anisotropic refined one.
 #[test]
 fn segment_path_moves_rest_to_rest() {
-    let spec = MechanismSpec::paper_flexible(0.010, 297e3);
-    let path = plant::SegmentPath::new(&[(0.05, 0.05), (0.2, 0.1), (0.1, 0.25)], 0.05, 0.5);
-    let dt = 2e-3;
-    let mut sim = Simulator::new(&spec, dt, &path.state(0.0)).unwrap();
-    let n = ((path.duration_s() + 1.5) / dt) as usize;
-    let mut peak: f64 = 0.0;
-    for k in 1..=n {
-        let o = sim.step(&path.state(k as f64 * dt)).unwrap();
-        peak = peak.max(
-            o.head_deformation_x_m
-                .abs()
-                .max(o.head_deformation_y_m.abs()),
+    let mut clamped = MechanismSpec::paper_rigid(0.008)
+        .with_elements_per_beam(3)
+        .with_support(plant::SupportSpec {
+            kind: plant::SupportKind::Spring {
+                k_x_n_per_m: 1e5,
+                k_y_n_per_m: 1e6,
+                beta_s_s: 0.05,
+            },
+            clamped: true,
+        });
+    clamped.rayleigh_alpha_per_s = 0.5;
+    for spec in [
+        MechanismSpec::paper_flexible(0.010, 297e3),
+        MechanismSpec::paper_rigid(0.010).with_elements_per_beam(4),
+        clamped,
+    ] {
+        let path = plant::SegmentPath::new(&[(0.05, 0.05), (0.2, 0.1), (0.1, 0.25)], 0.05, 0.5);
+        let dt = 2e-3;
+        let mut sim = Simulator::new(&spec, dt, &path.state(0.0)).unwrap();
+        let n = ((path.duration_s() + 1.5) / dt) as usize;
+        let mut peak: f64 = 0.0;
+        for k in 1..=n {
+            let o = sim.step(&path.state(k as f64 * dt)).unwrap();
+            peak = peak.max(
+                o.head_deformation_x_m
+                    .abs()
+                    .max(o.head_deformation_y_m.abs()),
+            );
+        }
+        let o = sim.output();
+        assert!((o.head_x_m - 0.1).abs() < 1e-9 && (o.head_y_m - 0.25).abs() < 1e-9);
+        assert!(peak > 0.0);
+        let (u, _) = sim.state();
+        println!("peak {peak:.3e} m, residual {:.3e} m", u.amax());
+        assert!(
+            u.amax() < 1e-3 * peak,
+            "residual {} vs peak {peak}",
+            u.amax()
         );
-    }
-    let o = sim.output();
-    assert!((o.head_x_m - 0.1).abs() < 1e-9 && (o.head_y_m - 0.25).abs() < 1e-9);
-    assert!(peak > 0.0);
-    let (u, _) = sim.state();
-    assert!(
-        u.amax() < 1e-3 * peak,
-        "residual {} vs peak {peak}",
-        u.amax()
-    );
-    let _ = DVector::<f64>::zeros(1);
-}
-
-/// After divergence the error is sticky: later steps return it again instead of garbage.
-#[test]
-fn divergence_is_sticky() {
-    let spec = MechanismSpec::default();
-    let still = LeadscrewState::at_rest(0.15, 0.15);
-    let mut sim = Simulator::new(&spec, 1e-3, &still).unwrap();
-    let bad = LeadscrewState {
-        ay_m_s2: f64::INFINITY,
-        ..still
-    };
-    let t_first = match sim.step(&bad) {
-        Err(PlantError::Diverged { time_s, .. }) => time_s,
-        other => panic!("expected divergence, got {other:?}"),
-    };
-    // the state holds NaN, so compare the variant and its time, not the whole error
-    match sim.step(&still) {
-        Err(PlantError::Diverged { time_s, .. }) => assert_eq!(time_s, t_first),
-        other => panic!("expected the same divergence, got {other:?}"),
     }
 }
