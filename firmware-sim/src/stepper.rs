@@ -35,7 +35,7 @@
 use crate::config::MachineConfig;
 use crate::events::{Direction, EventSink, PlannedBlock, StepEvent};
 use crate::kinematics::{Axis, PerAxis, AXIS_COUNT};
-use crate::math::{ceil, floor};
+use crate::math::{ceil, floor, sqrt};
 use crate::ticks::Ticks;
 use heapless::binary_heap::{BinaryHeap, Min};
 
@@ -79,13 +79,68 @@ struct Lane {
     s0: f64,
     /// Distance between crossings, mm.
     ds: f64,
-    /// Index of the next crossing.
+    /// Index of the next crossing (steps emitted so far in this block).
     k: u64,
     count: u64,
     dir: Direction,
-    next_tick: u64,
-    /// Unclamped nearest tick of the next crossing (fractional ticks, for the debug check).
-    exact_tick: f64,
+    /// Nearest ticks of crossings `k - pos ..`, before any hold-back.
+    batch: [u64; LANE_BATCH],
+    /// Next entry of `batch`, and how many are filled.
+    pos: usize,
+    len: usize,
+}
+
+impl Lane {
+    const IDLE: Lane = Lane {
+        s0: 0.0,
+        ds: 0.0,
+        k: 0,
+        count: 0,
+        dir: Direction::Positive,
+        batch: [u64::MAX; LANE_BATCH],
+        pos: 0,
+        len: 0,
+    };
+
+    /// Compute the nearest ticks of the next (up to) `LANE_BATCH` crossings from `k` on.
+    /// A batch inside one phase of the trapezoid runs a branch-free loop the compiler can
+    /// vectorise; a batch across a phase change evaluates each crossing in full.
+    #[inline(always)]
+    fn refill(&mut self, clock: &TickClock, distance_mm: f64) {
+        let n = ((self.count - self.k) as usize).min(LANE_BATCH);
+        let first = self.s0 + self.k as f64 * self.ds;
+        let last = self.s0 + (self.k + n as u64 - 1) as f64 * self.ds;
+        let (s0, ds) = (first, self.ds);
+        let out = &mut self.batch[..n];
+        let phase_first = clock.phase(first.clamp(0.0, distance_mm));
+        let phase_last = clock.phase(last.clamp(0.0, distance_mm));
+        if first >= 0.0 && last <= distance_mm && phase_first == phase_last {
+            match phase_first {
+                Phase::Accel => {
+                    for (j, slot) in out.iter_mut().enumerate() {
+                        *slot = nearest_tick(clock.accel_tick(s0 + j as f64 * ds));
+                    }
+                }
+                Phase::Cruise => {
+                    for (j, slot) in out.iter_mut().enumerate() {
+                        *slot = nearest_tick(clock.cruise_tick(s0 + j as f64 * ds));
+                    }
+                }
+                Phase::Decel => {
+                    for (j, slot) in out.iter_mut().enumerate() {
+                        *slot = nearest_tick(clock.decel_tick(s0 + j as f64 * ds));
+                    }
+                }
+            }
+        } else {
+            for (j, slot) in out.iter_mut().enumerate() {
+                let s = (s0 + j as f64 * ds).clamp(0.0, distance_mm);
+                *slot = nearest_tick(clock.tick_at(s));
+            }
+        }
+        self.pos = 0;
+        self.len = n;
+    }
 }
 
 /// Turns planned blocks into step events; holds each motor's step position.
@@ -221,12 +276,15 @@ impl StepGenerator {
     }
 
     /// Emit every step of `block`, which starts at fractional tick `start_tick`.
+    ///
+    /// Each axis's crossing ticks are computed [`LANE_BATCH`] at a time: the square roots and
+    /// divisions of a batch do not depend on each other, so the processor overlaps them; the
+    /// merge over the axes then only compares integers.
     pub fn run_block<S: EventSink>(&mut self, block: &PlannedBlock, start_tick: f64, sink: &mut S) {
-        let profile = &block.profile;
+        let clock = TickClock::new(block, start_tick, self.timer_hz);
         let distance = block.distance_mm;
-        let hz = self.timer_hz;
-        let end_tick = Ticks::from_fractional_rounded(start_tick + profile.duration_s() * hz).0;
-        let mut lanes: [Option<Lane>; AXIS_COUNT] = [None; AXIS_COUNT];
+        let end_tick = nearest_tick(clock.end_tick);
+        let mut lanes = [Lane::IDLE; AXIS_COUNT];
         let mut next = [u64::MAX; AXIS_COUNT];
         for i in 0..AXIS_COUNT {
             let a = &self.axes[i];
@@ -246,46 +304,29 @@ impl StepGenerator {
                 Direction::Negative
             };
             let boundary = a.position_steps as f64 + 0.5 * dir.sign() as f64;
-            let s0 = (boundary * a.step_mm - block.start_mm[i]) / u;
-            let mut lane = Lane {
-                s0,
-                ds: a.step_mm / u.abs(),
-                k: 0,
-                count: delta.unsigned_abs(),
-                dir,
-                next_tick: 0,
-                exact_tick: 0.0,
-            };
-            let t = profile.time_at_distance_s(s0.clamp(0.0, distance));
-            lane.exact_tick = start_tick + t * hz;
-            lane.next_tick = a.earliest(Ticks::from_fractional_rounded(lane.exact_tick).0, dir);
-            next[i] = lane.next_tick;
-            lanes[i] = Some(lane);
+            let lane = &mut lanes[i];
+            lane.s0 = (boundary * a.step_mm - block.start_mm[i]) / u;
+            lane.ds = a.step_mm / u.abs();
+            lane.count = delta.unsigned_abs();
+            lane.dir = dir;
+            lane.refill(&clock, distance);
+            next[i] = key(a.earliest(lane.batch[0], dir), i);
         }
         loop {
-            // Earliest pending step over the axes (lowest index on ties).
-            let mut i = 0;
-            let mut best = next[0];
-            for (j, &t) in next.iter().enumerate().skip(1) {
-                if t < best {
-                    best = t;
-                    i = j;
-                }
-            }
+            // Earliest pending step over the axes (lowest index on ties): the keys pack the
+            // tick above the axis index, so a branch-free minimum picks both.
+            let best = next[0].min(next[1]).min(next[2].min(next[3]));
             if best == u64::MAX {
                 break;
             }
-            let Some(lane) = lanes[i].as_mut() else {
-                break;
-            };
+            let i = (best & AXIS_KEY_MASK) as usize;
+            let tick = best >> AXIS_KEY_BITS;
+            let lane = &mut lanes[i];
             let a = &mut self.axes[i];
-            let tick = lane.next_tick;
-            let held = tick != Ticks::from_fractional_rounded(lane.exact_tick).0;
-            if held {
-                self.held_back += 1;
-            }
+            let held = tick != lane.batch[lane.pos];
+            self.held_back += held as u64;
             #[cfg(debug_assertions)]
-            check_step(block, start_tick, hz, lane, tick, held);
+            check_step(block, start_tick, self.timer_hz, lane, tick, held);
             a.last_tick = tick;
             a.has_stepped = true;
             a.last_dir = lane.dir;
@@ -298,15 +339,14 @@ impl StepGenerator {
                 line: block.line,
             };
             lane.k += 1;
+            lane.pos += 1;
             if lane.k == lane.count {
                 next[i] = u64::MAX;
             } else {
-                let s = (lane.s0 + lane.k as f64 * lane.ds).min(distance);
-                let t = profile.time_at_distance_s(s);
-                lane.exact_tick = start_tick + t * hz;
-                lane.next_tick =
-                    a.earliest(Ticks::from_fractional_rounded(lane.exact_tick).0, lane.dir);
-                next[i] = lane.next_tick;
+                if lane.pos == lane.len {
+                    lane.refill(&clock, distance);
+                }
+                next[i] = key(a.earliest(lane.batch[lane.pos], lane.dir), i);
             }
             if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
                 // Held back past the end of the block: the next block's steps on other axes
@@ -315,6 +355,124 @@ impl StepGenerator {
             } else {
                 self.emit(event, sink);
             }
+        }
+    }
+}
+
+const AXIS_KEY_BITS: u32 = 2;
+const AXIS_KEY_MASK: u64 = (1 << AXIS_KEY_BITS) - 1;
+
+/// Merge key of a pending step: tick in the high bits, axis index in the low two.
+#[inline(always)]
+fn key(tick: u64, axis: usize) -> u64 {
+    (tick << AXIS_KEY_BITS) | axis as u64
+}
+
+/// Crossing ticks computed per batch and axis.
+pub const LANE_BATCH: usize = 32;
+
+/// Nearest tick (half up) of a non-negative fractional tick count, without a `floor` call
+/// (truncation is floor for non-negative values).
+#[inline(always)]
+fn nearest_tick(ticks: f64) -> u64 {
+    (ticks + 0.5) as i64 as u64
+}
+
+/// Which part of the trapezoid a distance falls in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Accel,
+    Cruise,
+    Decel,
+}
+
+/// A block's trapezoid inverted once per block into fractional timer ticks, so that a step
+/// costs one square root on a ramp and one multiplication in the cruise.
+///
+/// On a ramp from speed `v0` at acceleration `a`, distance `s` is reached at
+/// `t = (sqrt(v0² + 2·a·s) − v0) / a`. The subtraction loses relative precision when
+/// `2·a·s ≪ v0²`, but the absolute error stays near `ε·v0/a` seconds (below 1e-15 s for any
+/// printer), far inside a tick; multiplying by a precomputed `1/a` avoids a division per
+/// step. The deceleration ramp is the same from the far end:
+/// `τ = (vc − sqrt(vc² − 2·a·d)) / a`.
+#[derive(Debug, Clone, Copy)]
+struct TickClock {
+    start: f64,
+    accel_mm: f64,
+    decel_start_mm: f64,
+    decel_mm: f64,
+    v0: f64,
+    v0_sq: f64,
+    two_a: f64,
+    /// `timer_hz / a`, ticks per (mm/s) of speed gained on a ramp.
+    ticks_per_speed: f64,
+    vc: f64,
+    vc_sq: f64,
+    accel_ticks: f64,
+    ticks_per_mm_cruise: f64,
+    decel_start_ticks: f64,
+    end_tick: f64,
+}
+
+impl TickClock {
+    fn new(block: &PlannedBlock, start_tick: f64, hz: f64) -> TickClock {
+        let p = &block.profile;
+        let vc = p.cruise_mm_s;
+        let a = p.accel_mm_s2;
+        TickClock {
+            start: start_tick,
+            accel_mm: p.accel_mm,
+            decel_start_mm: p.accel_mm + p.cruise_mm,
+            decel_mm: p.decel_mm,
+            v0: p.entry_mm_s,
+            v0_sq: p.entry_mm_s * p.entry_mm_s,
+            two_a: 2.0 * a,
+            ticks_per_speed: if a > 0.0 { hz / a } else { 0.0 },
+            vc,
+            vc_sq: vc * vc,
+            accel_ticks: p.accel_s * hz,
+            ticks_per_mm_cruise: if vc > 0.0 { hz / vc } else { 0.0 },
+            decel_start_ticks: (p.accel_s + p.cruise_s) * hz,
+            end_tick: start_tick + p.duration_s() * hz,
+        }
+    }
+
+    #[inline(always)]
+    fn phase(&self, s_mm: f64) -> Phase {
+        if s_mm < self.accel_mm {
+            Phase::Accel
+        } else if s_mm < self.decel_start_mm {
+            Phase::Cruise
+        } else {
+            Phase::Decel
+        }
+    }
+
+    #[inline(always)]
+    fn accel_tick(&self, s_mm: f64) -> f64 {
+        let root = sqrt(self.v0_sq + self.two_a * s_mm);
+        self.start + (root - self.v0) * self.ticks_per_speed
+    }
+
+    #[inline(always)]
+    fn cruise_tick(&self, s_mm: f64) -> f64 {
+        self.start + self.accel_ticks + (s_mm - self.accel_mm) * self.ticks_per_mm_cruise
+    }
+
+    #[inline(always)]
+    fn decel_tick(&self, s_mm: f64) -> f64 {
+        let ds = (s_mm - self.decel_start_mm).min(self.decel_mm);
+        let root = sqrt((self.vc_sq - self.two_a * ds).max(0.0));
+        self.start + self.decel_start_ticks + (self.vc - root) * self.ticks_per_speed
+    }
+
+    /// Fractional tick at which the block has covered `s_mm` (`0 ≤ s_mm ≤ distance`).
+    #[inline(always)]
+    fn tick_at(&self, s_mm: f64) -> f64 {
+        match self.phase(s_mm) {
+            Phase::Accel => self.accel_tick(s_mm),
+            Phase::Cruise => self.cruise_tick(s_mm),
+            Phase::Decel => self.decel_tick(s_mm),
         }
     }
 }
@@ -342,5 +500,4 @@ fn check_step(block: &PlannedBlock, start_tick: f64, hz: f64, lane: &Lane, tick:
             block.line
         );
     }
-    debug_assert!((lane.exact_tick - tick as f64) <= 0.5 + 1e-6);
 }

@@ -23,6 +23,9 @@ impl Ticks {
     pub fn from_fractional_rounded(ticks: f64) -> Ticks {
         if ticks <= 0.0 {
             Ticks(0)
+        } else if ticks < 4.0e18 {
+            // Truncation is floor for non-negative values; no `floor` call.
+            Ticks((ticks + 0.5) as i64 as u64)
         } else {
             Ticks(math::round_half_up(ticks) as u64)
         }
