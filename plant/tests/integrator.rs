@@ -43,9 +43,13 @@ fn undamped_energy_is_conserved_over_1e4_steps() {
 }
 
 fn circle(speed: f64) -> CirclePath {
+    circle_at(speed, 0.15)
+}
+
+fn circle_at(speed: f64, center_y_m: f64) -> CirclePath {
     CirclePath {
         center_x_m: 0.15,
-        center_y_m: 0.15,
+        center_y_m,
         radius_m: 0.01,
         speed_m_s: speed,
         start_up: StartUp::Ramp,
@@ -61,7 +65,8 @@ fn trajectory(
     t_end: f64,
     every: f64,
 ) -> Vec<[f64; 2]> {
-    let path = circle(0.05);
+    // centre 1.5 mm below the node at y = 150 mm: y_i crosses it at θ ≈ 8.6°, t ≈ 0.25 s
+    let path = circle_at(0.05, 0.1485);
     let opts = SimOptions {
         scheme,
         ..SimOptions::default()
@@ -88,15 +93,23 @@ fn max_diff(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
 
 /// Observed order log2(e(h)/e(h/2)) ≈ 2 for the head deformation along the ramped circle
 /// (Ø5 mm rigid and flexible, 50 mm/s, lightly damped β = 1e-3 s so that the dynamics matter),
-/// against a reference at h/32, for Newmark, HHT-α and generalised-α.
+/// against a reference at h/32, for Newmark, HHT-α and generalised-α; also for a refined
+/// model whose contact points switch elements during the run.
 #[test]
 fn observed_convergence_order_is_two() {
     let mut rigid = MechanismSpec::paper_rigid(0.005);
     rigid.rayleigh_beta_s = 1e-3;
     let mut flex = MechanismSpec::paper_flexible(0.005, 297e3);
     flex.rayleigh_beta_s = 1e-3;
+    // N = 4: y_i crosses the node at 150 mm during the run (element switch in the rows).
+    let mut refined = MechanismSpec::paper_rigid(0.005).with_elements_per_beam(4);
+    refined.rayleigh_beta_s = 1e-3;
     let (t_end, every) = (0.32, 0.004);
-    for (name, spec) in [("rigid", rigid), ("flexible", flex)] {
+    for (name, spec) in [
+        ("rigid", rigid),
+        ("flexible", flex),
+        ("refined N = 4", refined),
+    ] {
         for scheme in [
             Scheme::NewmarkAverageAcceleration,
             Scheme::Hht { alpha: -0.1 },
