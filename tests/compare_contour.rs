@@ -376,10 +376,17 @@ fn memory_stays_flat_over_a_long_program() {
 /// measured too. Along each chord δr runs from 0 at the vertices to −sagitta mid-chord.
 #[test]
 fn rounded_chord_program_gives_the_radial_deviation_of_every_sample() {
+    radial_of_rounded_chords(5.0, 1e4, 5e-5);
+    // Three decimals (1 µm rounding) and 2° chords, as some slicers write circles.
+    radial_of_rounded_chords(2.0, 1e3, 5e-4);
+}
+
+fn radial_of_rounded_chords(step_deg: f64, per_mm: f64, tol_mm: f64) {
     let c = Point::new(150.0, 150.0);
     let r_mm = 10.0;
-    let step = 5f64.to_radians();
-    let round = |v: f64| (v * 1e4).round() / 1e4;
+    let step = step_deg.to_radians();
+    let turn = (360.0 / step_deg).round() as usize;
+    let round = |v: f64| (v * per_mm).round() / per_mm;
     let v = |k: usize| {
         let a = -step * k as f64;
         Point::new(
@@ -390,7 +397,7 @@ fn rounded_chord_program_gives_the_radial_deviation_of_every_sample() {
     let mut cmp = Comparison::new(ComparisonOptions::default());
     let mut t = 0.0;
     let mut n_samples = 0;
-    for k in 0..144 {
+    for k in 0..2 * turn {
         let idx = cmp.push_move(&line_move(v(k), v(k + 1)), k as u32 + 1);
         for j in 0..50 {
             let p = v(k).plus(v(k + 1).minus(v(k)).scale(j as f64 / 50.0));
@@ -401,11 +408,11 @@ fn rounded_chord_program_gives_the_radial_deviation_of_every_sample() {
     }
     let r = cmp.finish().summary.radial_deviation_mm.unwrap();
     assert_eq!(r.source, CircleSource::Chords);
-    assert!(r.center.distance_mm(c) < 5e-5, "{:?}", r.center);
-    assert!((r.radius_mm - r_mm).abs() < 5e-5);
+    assert!(r.center.distance_mm(c) < tol_mm, "{:?}", r.center);
+    assert!((r.radius_mm - r_mm).abs() < tol_mm);
     assert_eq!(r.stages.head.count, n_samples);
     let sagitta_mm = r_mm * (1.0 - (step / 2.0).cos());
     // Mid-chord samples only at j = 25 of 50: the minimum is the sagitta.
-    assert!((r.stages.planned.min_signed.unwrap() + sagitta_mm).abs() < 1e-4);
-    assert!(r.stages.planned.max_signed.unwrap().abs() < 1e-4);
+    assert!((r.stages.planned.min_signed.unwrap() + sagitta_mm).abs() < 2.0 * tol_mm);
+    assert!(r.stages.planned.max_signed.unwrap().abs() < 2.0 * tol_mm);
 }

@@ -24,7 +24,7 @@ fn nearest_rank(sorted: &[f64], q: f64) -> f64 {
 fn quantiles_match_a_sorted_reference_within_the_resolution() {
     for (seed, n) in [(1u64, 1000usize), (7, 12_345), (42, 200_000)] {
         let mut rng = Lcg(seed);
-        let mut acc = Accumulator::new(200);
+        let mut acc = Accumulator::new(64);
         let mut values = Vec::with_capacity(n);
         for _ in 0..n {
             // Log-uniform magnitudes over 1e-5 .. 1 mm, random sign.
@@ -54,7 +54,7 @@ fn quantiles_match_a_sorted_reference_within_the_resolution() {
 
 #[test]
 fn histogram_edges_zero_and_overflow() {
-    let mut h = LogHistogram::new(20);
+    let mut h = LogHistogram::new(8);
     assert!(h.quantile(0.5).is_none());
     for _ in 0..10 {
         h.add(0.0);
@@ -62,7 +62,7 @@ fn histogram_edges_zero_and_overflow() {
     assert_eq!(h.quantile(0.99), Some(0.0));
     h.add(5e3);
     assert_eq!(h.quantile(1.0), Some(5e3));
-    let empty = Accumulator::new(20).metrics();
+    let empty = Accumulator::new(8).metrics();
     assert_eq!(empty.count, 0);
     assert!(empty.max.is_none() && empty.p99.is_none());
 }

@@ -13,7 +13,7 @@ use super::point::Point;
 use super::radial::{Circle, RadialTracker};
 use super::stages::{Budget, Stages};
 use super::stats::{
-    Accumulator, FEATURE_BINS_PER_DECADE, FINE_BINS_PER_DECADE, LAYER_BINS_PER_DECADE,
+    Accumulator, FEATURE_BINS_PER_OCTAVE, FINE_BINS_PER_OCTAVE, LAYER_BINS_PER_OCTAVE,
 };
 use super::summary::{
     ComparisonSummary, ContourErrors, FeatureErrors, LayerErrors, Method, SampleCounts,
@@ -110,8 +110,8 @@ struct Group {
 impl Group {
     fn new() -> Self {
         Self {
-            contour: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
-            budget: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
+            contour: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
+            budget: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
         }
     }
 }
@@ -132,7 +132,6 @@ pub struct Comparison {
     commanded_from_samples: bool,
     deposition: Group,
     travel: Group,
-    all: Stages<Accumulator>,
     normal: Budget<Accumulator>,
     features: BTreeMap<String, Stages<Accumulator>>,
     layers: BTreeMap<u32, Stages<Accumulator>>,
@@ -159,8 +158,7 @@ impl Comparison {
             commanded_from_samples: true,
             deposition: Group::new(),
             travel: Group::new(),
-            all: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
-            normal: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
+            normal: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
             features: BTreeMap::new(),
             layers: BTreeMap::new(),
             worst: WorstPlaces::new(opts.worst_places),
@@ -227,7 +225,6 @@ impl Comparison {
         let budget = SampleBudget::new(commanded, s.planned, s.stepped, s.nut, s.head);
         let magnitude = budget.magnitude_mm();
 
-        self.all.zip_mut(&errors, |a, v| a.add(*v));
         let group = if s.depositing {
             self.counts.deposition += 1;
             &mut self.deposition
@@ -291,11 +288,11 @@ impl Comparison {
         };
         self.features
             .entry(key)
-            .or_insert_with(|| Stages::from_fn(|| Accumulator::new(FEATURE_BINS_PER_DECADE)))
+            .or_insert_with(|| Stages::from_fn(|| Accumulator::new(FEATURE_BINS_PER_OCTAVE)))
             .zip_mut(errors, |a, v| a.add(*v));
         self.layers
             .entry(layer)
-            .or_insert_with(|| Stages::from_fn(|| Accumulator::new(LAYER_BINS_PER_DECADE)))
+            .or_insert_with(|| Stages::from_fn(|| Accumulator::new(LAYER_BINS_PER_OCTAVE)))
             .zip_mut(errors, |a, v| a.add(*v));
     }
 
@@ -328,12 +325,12 @@ impl Comparison {
         if let Some(last) = self.open_layers.pop_first() {
             self.keep_layer(last.1);
         }
-        let fine = Accumulator::new(FINE_BINS_PER_DECADE);
+        let fine = Accumulator::new(FINE_BINS_PER_OCTAVE);
         let method = Method {
             quantile_relative_resolution: fine.quantile_resolution(),
-            feature_quantile_relative_resolution: Accumulator::new(FEATURE_BINS_PER_DECADE)
+            feature_quantile_relative_resolution: Accumulator::new(FEATURE_BINS_PER_OCTAVE)
                 .quantile_resolution(),
-            layer_quantile_relative_resolution: Accumulator::new(LAYER_BINS_PER_DECADE)
+            layer_quantile_relative_resolution: Accumulator::new(LAYER_BINS_PER_OCTAVE)
                 .quantile_resolution(),
             histogram_min_mm: MIN_MM,
             window_behind: self.opts.window_behind,
@@ -341,11 +338,14 @@ impl Comparison {
             commanded_from_samples: self.commanded_from_samples && self.counts.total > 0,
         };
         let metrics = |s: &Stages<Accumulator>| s.map(Accumulator::metrics);
+        // All samples: the deposition and travel histograms merged (same bins).
+        let mut all = self.deposition.contour.clone();
+        all.zip_mut(&self.travel.contour, |a, b| a.merge(b));
         let summary = ComparisonSummary {
             contour_error_mm: ContourErrors {
                 deposition: metrics(&self.deposition.contour),
                 travel: metrics(&self.travel.contour),
-                all: metrics(&self.all),
+                all: metrics(&all),
             },
             budget_mm: self.deposition.budget.map(Accumulator::metrics),
             budget_travel_mm: self.travel.budget.map(Accumulator::metrics),

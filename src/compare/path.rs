@@ -87,26 +87,36 @@ impl CommandedPath {
     pub fn nearest(&self, p: Point, current: u64) -> Option<ContourFoot> {
         let lo = current.saturating_sub(self.behind);
         let hi = current.saturating_add(self.ahead);
-        let mut best: Option<(&Piece, Foot)> = None;
+        // Candidates by squared distance only; the tangent is computed for the winner.
+        let mut best: Option<(&Piece, (f64, FootAt, Point, f64))> = None;
         for piece in self
             .pieces
             .iter()
             .filter(|pc| pc.index >= lo && pc.index <= hi && !pc.is_degenerate())
         {
-            let foot = piece.foot(p);
+            let (u, at) = piece.foot_fraction(p);
+            let point = piece.point_at(u);
+            let d = p.minus(point);
+            let foot = (u, at, point, d.dot(d));
             // Ties (a shared vertex, the two ends of a closed loop) go to the piece nearest in
             // the program to the executing one.
             let better = best.map_or(true, |(bp, b)| {
-                let tie_mm = 1e-12 * (1.0 + b.distance_mm);
-                foot.distance_mm < b.distance_mm - tie_mm
-                    || (foot.distance_mm <= b.distance_mm + tie_mm
+                let tie_mm2 = 1e-12 * (1.0 + b.3);
+                foot.3 < b.3 - tie_mm2
+                    || (foot.3 <= b.3 + tie_mm2
                         && piece.index.abs_diff(current) < bp.index.abs_diff(current))
             });
             if better {
                 best = Some((piece, foot));
             }
         }
-        let (piece, foot) = best?;
+        let (piece, (u, at, point, d2)) = best?;
+        let foot = Foot {
+            point,
+            tangent: piece.tangent_at(u),
+            distance_mm: d2.sqrt(),
+            at,
+        };
         let tangent = self.side_tangent(piece, &foot, lo, hi);
         let normal = tangent.left_normal();
         let side = normal.dot(p.minus(foot.point));

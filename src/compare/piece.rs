@@ -73,6 +73,8 @@ pub struct Piece {
     pub layer: u32,
     /// 1-based G-code source line.
     pub line: u32,
+    /// XY path length, mm (computed once: the search tests it for every sample).
+    pub length_mm: f64,
 }
 
 impl Piece {
@@ -101,6 +103,7 @@ impl Piece {
         };
         Piece {
             index,
+            length_mm: shape_length_mm(&shape),
             shape,
             kind: mv.kind.into(),
             feature: mv.feature.clone(),
@@ -109,21 +112,9 @@ impl Piece {
         }
     }
 
-    /// Path length in XY, mm.
-    pub fn length_mm(&self) -> f64 {
-        match self.shape {
-            PieceShape::Line { from, to } => from.distance_mm(to),
-            PieceShape::Arc {
-                radius_mm,
-                sweep_rad,
-                ..
-            } => radius_mm.abs() * sweep_rad.abs(),
-        }
-    }
-
     /// True when the piece has no XY extent (no direction, no side).
     pub fn is_degenerate(&self) -> bool {
-        self.length_mm() < DEGENERATE_LENGTH_MM
+        self.length_mm < DEGENERATE_LENGTH_MM
     }
 
     /// Point at arc-length fraction `u` in [0, 1].
@@ -172,7 +163,19 @@ impl Piece {
 
     /// Nearest point of this piece to `p`.
     pub fn foot(&self, p: Point) -> Foot {
-        let (u, at) = match self.shape {
+        let (u, at) = self.foot_fraction(p);
+        let point = self.point_at(u);
+        Foot {
+            point,
+            tangent: self.tangent_at(u),
+            distance_mm: p.distance_mm(point),
+            at,
+        }
+    }
+
+    /// Arc-length fraction of the nearest point to `p`, and where it lies.
+    pub fn foot_fraction(&self, p: Point) -> (f64, FootAt) {
+        match self.shape {
             PieceShape::Line { from, to } => {
                 let d = to.minus(from);
                 let len2 = d.dot(d);
@@ -216,13 +219,6 @@ impl Piece {
                     }
                 }
             }
-        };
-        let point = self.point_at(u);
-        Foot {
-            point,
-            tangent: self.tangent_at(u),
-            distance_mm: p.distance_mm(point),
-            at,
         }
     }
 }
@@ -234,5 +230,16 @@ fn clamp_fraction(u: f64) -> (f64, FootAt) {
         (1.0, FootAt::End)
     } else {
         (u, FootAt::Interior)
+    }
+}
+
+fn shape_length_mm(shape: &PieceShape) -> f64 {
+    match *shape {
+        PieceShape::Line { from, to } => from.distance_mm(to),
+        PieceShape::Arc {
+            radius_mm,
+            sweep_rad,
+            ..
+        } => radius_mm.abs() * sweep_rad.abs(),
     }
 }

@@ -35,8 +35,10 @@ impl Point {
         self.x_mm * o.y_mm - self.y_mm * o.x_mm
     }
 
+    /// Length; plain √(x² + y²), several times faster than `hypot` and exact enough for
+    /// machine coordinates (no overflow or underflow near millimetre scales).
     pub fn norm_mm(self) -> f64 {
-        self.x_mm.hypot(self.y_mm)
+        (self.x_mm * self.x_mm + self.y_mm * self.y_mm).sqrt()
     }
 
     pub fn distance_mm(self, o: Point) -> f64 {

@@ -15,7 +15,7 @@ use super::circle_fit::CircleFit;
 use super::piece::{Piece, PieceKind, PieceShape};
 use super::point::Point;
 use super::stages::Stages;
-use super::stats::{Accumulator, Metrics, FINE_BINS_PER_DECADE};
+use super::stats::{Accumulator, Metrics, FINE_BINS_PER_OCTAVE};
 
 /// Largest angle one chord may subtend for a program of lines to count as a circle (30°).
 pub const MAX_CHORD_ANGLE_RAD: f64 = std::f64::consts::PI / 6.0;
@@ -51,7 +51,7 @@ pub struct RadialDeviation {
     pub stages: Stages<Metrics>,
 }
 
-/// Chords kept while a circle program is being recognised, to check them once it is.
+/// Chords a circle program may take to cover half a turn (kept to be checked then).
 const MAX_PENDING_CHORDS: usize = 1024;
 /// Deposition samples held back until the circle is known (then measured against it).
 const MAX_PENDING_SAMPLES: usize = 200_000;
@@ -104,7 +104,7 @@ impl RadialTracker {
     fn with_state(state: State) -> Self {
         Self {
             state,
-            stages: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_DECADE)),
+            stages: Stages::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
             pending: Vec::new(),
             dropped_samples: 0,
         }
@@ -156,12 +156,11 @@ impl RadialTracker {
                         fit.add(from);
                     }
                     fit.add(to);
-                    if chords.len() < MAX_PENDING_CHORDS {
-                        chords.push((from, to));
-                    }
+                    chords.push((from, to));
                     length_mm += from.distance_mm(to);
                     match fit.circle() {
-                        // Half a turn covered: the fit is final once its chords agree.
+                        // Half a turn covered: the fit is final if all its chords agree. (No
+                        // verdict before: a fit through a few rounded vertices is too rough.)
                         Some(c) if length_mm >= std::f64::consts::PI * c.radius_mm => {
                             if chords.iter().all(|(a, b)| chord_ok(*a, *b, c)) {
                                 State::Known(c, CircleSource::Chords)
@@ -169,7 +168,7 @@ impl RadialTracker {
                                 State::Rejected
                             }
                         }
-                        Some(c) if !chord_ok(from, to, c) && fit.count() >= 4 => State::Rejected,
+                        _ if chords.len() >= MAX_PENDING_CHORDS => State::Rejected,
                         _ => State::Collecting {
                             fit,
                             chords,

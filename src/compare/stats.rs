@@ -4,12 +4,12 @@ use serde::Serialize;
 
 use super::histogram::LogHistogram;
 
-/// Histogram resolution of the whole-file groups (0.58 % relative on quantiles).
-pub const FINE_BINS_PER_DECADE: u32 = 200;
-/// Resolution per feature type (2.3 %).
-pub const FEATURE_BINS_PER_DECADE: u32 = 50;
-/// Resolution per layer (5.9 %), coarse because a print has hundreds of layers.
-pub const LAYER_BINS_PER_DECADE: u32 = 20;
+/// Histogram bins per octave of the whole-file groups (0.54 % relative on quantiles).
+pub const FINE_BINS_PER_OCTAVE: u32 = 64;
+/// Resolution per feature type (2.2 %).
+pub const FEATURE_BINS_PER_OCTAVE: u32 = 16;
+/// Resolution per layer (4.4 %), coarse because a print has hundreds of layers.
+pub const LAYER_BINS_PER_OCTAVE: u32 = 8;
 
 /// Accumulates one signed quantity; `max`, `p95`, `p99` are of its magnitude.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,7 +45,7 @@ pub struct Metrics {
 }
 
 impl Accumulator {
-    pub fn new(bins_per_decade: u32) -> Self {
+    pub fn new(bins_per_octave: u32) -> Self {
         Self {
             count: 0,
             sum: 0.0,
@@ -53,7 +53,7 @@ impl Accumulator {
             min_signed: f64::INFINITY,
             max_signed: f64::NEG_INFINITY,
             max_abs: 0.0,
-            histogram: LogHistogram::new(bins_per_decade),
+            histogram: LogHistogram::new(bins_per_octave),
         }
     }
 
@@ -72,6 +72,17 @@ impl Accumulator {
 
     pub fn count(&self) -> u64 {
         self.count
+    }
+
+    /// Adds everything `other` accumulated (same resolution).
+    pub fn merge(&mut self, other: &Accumulator) {
+        self.count += other.count;
+        self.sum += other.sum;
+        self.sum_sq += other.sum_sq;
+        self.min_signed = self.min_signed.min(other.min_signed);
+        self.max_signed = self.max_signed.max(other.max_signed);
+        self.max_abs = self.max_abs.max(other.max_abs);
+        self.histogram.merge(&other.histogram);
     }
 
     pub fn max_abs(&self) -> f64 {
