@@ -31,6 +31,15 @@ pub struct ContourFoot {
     pub piece_index: u64,
 }
 
+/// A piece's nearest point while the search runs (squared distance, no tangent yet).
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    u: f64,
+    at: FootAt,
+    point: Point,
+    d2_mm2: f64,
+}
+
 /// Streaming window over the commanded pieces.
 #[derive(Debug, Clone)]
 pub struct CommandedPath {
@@ -88,7 +97,7 @@ impl CommandedPath {
         let lo = current.saturating_sub(self.behind);
         let hi = current.saturating_add(self.ahead);
         // Candidates by squared distance only; the tangent is computed for the winner.
-        let mut best: Option<(&Piece, (f64, FootAt, Point, f64))> = None;
+        let mut best: Option<(&Piece, Candidate)> = None;
         for piece in self
             .pieces
             .iter()
@@ -97,25 +106,30 @@ impl CommandedPath {
             let (u, at) = piece.foot_fraction(p);
             let point = piece.point_at(u);
             let d = p.minus(point);
-            let foot = (u, at, point, d.dot(d));
+            let foot = Candidate {
+                u,
+                at,
+                point,
+                d2_mm2: d.dot(d),
+            };
             // Ties (a shared vertex, the two ends of a closed loop) go to the piece nearest in
             // the program to the executing one.
             let better = best.map_or(true, |(bp, b)| {
-                let tie_mm2 = 1e-12 * (1.0 + b.3);
-                foot.3 < b.3 - tie_mm2
-                    || (foot.3 <= b.3 + tie_mm2
+                let tie_mm2 = 1e-12 * (1.0 + b.d2_mm2);
+                foot.d2_mm2 < b.d2_mm2 - tie_mm2
+                    || (foot.d2_mm2 <= b.d2_mm2 + tie_mm2
                         && piece.index.abs_diff(current) < bp.index.abs_diff(current))
             });
             if better {
                 best = Some((piece, foot));
             }
         }
-        let (piece, (u, at, point, d2)) = best?;
+        let (piece, c) = best?;
         let foot = Foot {
-            point,
-            tangent: piece.tangent_at(u),
-            distance_mm: d2.sqrt(),
-            at,
+            point: c.point,
+            tangent: piece.tangent_at(c.u),
+            distance_mm: c.d2_mm2.sqrt(),
+            at: c.at,
         };
         let tangent = self.side_tangent(piece, &foot, lo, hi);
         let normal = tangent.left_normal();
