@@ -27,7 +27,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::linalg::cholesky_solve_in_place;
+use crate::linalg::{cholesky_solve_in_place, BlockDiagonal};
 
 /// Time-integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,10 +119,10 @@ pub enum StepFailure {
 pub struct ConstrainedAlpha {
     h: f64,
     p: SchemeParams,
-    m: DMatrix<f64>,
-    c: DMatrix<f64>,
-    k: DMatrix<f64>,
-    s_inv: DMatrix<f64>,
+    m: BlockDiagonal,
+    c: BlockDiagonal,
+    k: BlockDiagonal,
+    s_inv: BlockDiagonal,
     /// Deformation u.
     pub u: DVector<f64>,
     /// Deformation rate u̇.
@@ -139,13 +139,15 @@ pub struct ConstrainedAlpha {
     w2: DVector<f64>,
     rhs: DVector<f64>,
     x: DVector<f64>,
-    z: DMatrix<f64>,
+    z: Vec<f64>,
     schur: Vec<f64>,
 }
 
 impl ConstrainedAlpha {
     /// Build the integrator for the matrices (M, C, K) and step `h_s`; factorises S once.
-    /// Returns `None` if S is not positive definite.
+    /// The matrices are stored as the diagonal blocks of their common nonzero pattern (for the
+    /// mechanism: one block per beam, one per head DOF). Returns `None` if S is not positive
+    /// definite.
     pub fn new(
         m: &DMatrix<f64>,
         c: &DMatrix<f64>,
@@ -158,13 +160,14 @@ impl ConstrainedAlpha {
         let c1 = (1.0 - p.alpha_m) / ((1.0 - p.alpha_f) * p.beta * h_s * h_s);
         let c2 = p.gamma / (p.beta * h_s);
         let s = m * c1 + c * c2 + k;
-        let s_inv = s.cholesky()?.inverse();
+        let s_block = BlockDiagonal::from_patterns(&s, &[m, c, k]);
+        let s_inv = s_block.inverse_spd()?;
         Some(ConstrainedAlpha {
             h: h_s,
             p,
-            m: m.clone(),
-            c: c.clone(),
-            k: k.clone(),
+            m: s_block.with_values(m),
+            c: s_block.with_values(c),
+            k: s_block.with_values(k),
             s_inv,
             u: DVector::zeros(n),
             v: DVector::zeros(n),
@@ -177,7 +180,7 @@ impl ConstrainedAlpha {
             w2: DVector::zeros(n),
             rhs: DVector::zeros(n),
             x: DVector::zeros(n),
-            z: DMatrix::zeros(n, 0),
+            z: Vec::new(),
             schur: Vec::new(),
         })
     }
@@ -199,15 +202,14 @@ impl ConstrainedAlpha {
     ) -> Result<(), StepFailure> {
         self.u.copy_from(u);
         self.v.copy_from(v);
-        let mut r = f.clone();
-        r.gemv(-1.0, &self.c, v, 1.0);
-        r.gemv(-1.0, &self.k, u, 1.0);
+        let mut r = -f.clone();
+        self.c.mul_add_to(v, &mut r);
+        self.k.mul_add_to(u, &mut r);
+        let r = -r;
         let minv = self
             .m
-            .clone()
-            .cholesky()
-            .ok_or(StepFailure::SingularConstraints)?
-            .inverse();
+            .inverse_spd()
+            .ok_or(StepFailure::SingularConstraints)?;
         let mut work = Work {
             z: &mut self.z,
             schur: &mut self.schur,
@@ -245,8 +247,8 @@ impl ConstrainedAlpha {
             self.w2[i] = c2 * self.u_pred[i] - self.v_pred[i];
         }
         self.rhs.copy_from(f1);
-        self.rhs.gemv(1.0, &self.m, &self.w1, 1.0);
-        self.rhs.gemv(1.0, &self.c, &self.w2, 1.0);
+        self.m.mul_add_to(&self.w1, &mut self.rhs);
+        self.c.mul_add_to(&self.w2, &mut self.rhs);
         let mut work = Work {
             z: &mut self.z,
             schur: &mut self.schur,
@@ -267,16 +269,20 @@ impl ConstrainedAlpha {
         Ok(())
     }
 
-    /// ½ uᵀ K u (uses a work buffer: no allocation).
-    pub fn strain_energy(&mut self) -> f64 {
-        self.w1.gemv(1.0, &self.k, &self.u, 0.0);
-        0.5 * self.u.dot(&self.w1)
+    /// ½ uᵀ K u.
+    pub fn strain_energy(&self) -> f64 {
+        self.k.half_quadratic(&self.u)
+    }
+
+    /// ½ u̇ᵀ M u̇ (kinetic energy of the deformation rate alone).
+    pub fn deformation_kinetic_energy(&self) -> f64 {
+        self.m.half_quadratic(&self.v)
     }
 }
 
 /// Work buffers of the Schur-complement solve, reused from step to step.
 struct Work<'a> {
-    z: &'a mut DMatrix<f64>,
+    z: &'a mut Vec<f64>,
     schur: &'a mut Vec<f64>,
     x: &'a mut DVector<f64>,
     lambda: &'a mut Vec<f64>,
@@ -286,7 +292,7 @@ struct Work<'a> {
 /// Schur complement: `(G A⁻¹ Gᵀ) λ = G A⁻¹ r`, `x = A⁻¹ r − (A⁻¹ Gᵀ) λ`. Results in
 /// `work.x`, `work.lambda`; no allocation once the buffers have their size.
 fn schur_solve(
-    a_inv: &DMatrix<f64>,
+    a_inv: &BlockDiagonal,
     r: &DVector<f64>,
     rows: &[Vec<(usize, f64)>],
     work: &mut Work<'_>,
@@ -294,21 +300,20 @@ fn schur_solve(
     let n = r.len();
     let m = rows.len();
     let x = &mut *work.x;
-    x.gemv(1.0, a_inv, r, 0.0);
+    a_inv.mul_to(r, x);
     work.lambda.clear();
     if m == 0 {
         return Ok(());
     }
+    // Z = A⁻¹ Gᵀ, column-major n × m; each row of G has a few entries, each picking one
+    // (block-sparse) column of A⁻¹.
     let z = &mut *work.z;
-    if z.ncols() != m {
-        *z = DMatrix::zeros(n, m);
-    }
-    z.fill(0.0);
+    z.clear();
+    z.resize(n * m, 0.0);
     for (j, row) in rows.iter().enumerate() {
+        let zj = &mut z[j * n..(j + 1) * n];
         for &(col, coeff) in row {
-            let src = a_inv.column(col);
-            let mut dst = z.column_mut(j);
-            dst.axpy(coeff, &src, 1.0);
+            a_inv.add_column_to(col, coeff, zj);
         }
     }
     let schur = &mut *work.schur;
@@ -318,7 +323,7 @@ fn schur_solve(
     lambda.resize(m, 0.0);
     for (i, row) in rows.iter().enumerate() {
         for j in 0..m {
-            schur[i * m + j] = row.iter().map(|&(c, g)| g * z[(c, j)]).sum();
+            schur[i * m + j] = row.iter().map(|&(c, g)| g * z[j * n + c]).sum();
         }
         lambda[i] = row.iter().map(|&(c, g)| g * x[c]).sum();
     }
@@ -326,7 +331,9 @@ fn schur_solve(
         return Err(StepFailure::SingularConstraints);
     }
     for (j, &l) in lambda.iter().enumerate() {
-        x.axpy(-l, &z.column(j), 1.0);
+        for (xi, zi) in x.iter_mut().zip(&z[j * n..(j + 1) * n]) {
+            *xi -= l * zi;
+        }
     }
     Ok(())
 }

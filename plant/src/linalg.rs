@@ -1,6 +1,6 @@
 //! Small dense linear-algebra helpers: in-place Cholesky for the Schur complement, null space.
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// Solve `A x = b` for a symmetric positive definite `A` (row-major `m × m` in `a`, destroyed)
 /// by Cholesky factorisation in place; `b` is overwritten by `x`. Returns false if `A` is not
@@ -91,4 +91,149 @@ pub fn null_space(g: &DMatrix<f64>, rel_tol: f64) -> DMatrix<f64> {
         }
     }
     t
+}
+
+/// A square matrix stored as independent dense diagonal blocks over index sets (the connected
+/// components of its nonzero pattern). The mechanism's M, C, K and S have no coupling between
+/// beams or with the head (only the constraints couple them), so products cost Σ bᵢ² instead
+/// of n².
+#[derive(Debug, Clone)]
+pub struct BlockDiagonal {
+    n: usize,
+    blocks: Vec<(Vec<usize>, DMatrix<f64>)>,
+    /// For each index: (block, position within the block).
+    place: Vec<(usize, usize)>,
+}
+
+impl BlockDiagonal {
+    /// Blocks from the union of the nonzero patterns of `patterns` (all n × n), with the
+    /// values of `a` (which must not couple different blocks).
+    pub fn from_patterns(a: &DMatrix<f64>, patterns: &[&DMatrix<f64>]) -> Self {
+        let n = a.nrows();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(p: &mut [usize], mut i: usize) -> usize {
+            while p[i] != i {
+                p[i] = p[p[i]];
+                i = p[i];
+            }
+            i
+        }
+        for m in patterns.iter().copied().chain(std::iter::once(a)) {
+            for j in 0..n {
+                for i in 0..n {
+                    if m[(i, j)] != 0.0 {
+                        let (ri, rj) = (find(&mut parent, i), find(&mut parent, j));
+                        if ri != rj {
+                            parent[ri] = rj;
+                        }
+                    }
+                }
+            }
+        }
+        let mut root_block = vec![usize::MAX; n];
+        let mut sets: Vec<Vec<usize>> = Vec::new();
+        for i in 0..n {
+            let r = find(&mut parent, i);
+            if root_block[r] == usize::MAX {
+                root_block[r] = sets.len();
+                sets.push(Vec::new());
+            }
+            sets[root_block[r]].push(i);
+        }
+        let mut place = vec![(0, 0); n];
+        let blocks = sets
+            .into_iter()
+            .enumerate()
+            .map(|(b, idx)| {
+                for (p, &i) in idx.iter().enumerate() {
+                    place[i] = (b, p);
+                }
+                let m = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
+                (idx, m)
+            })
+            .collect();
+        BlockDiagonal { n, blocks, place }
+    }
+
+    /// The same block structure with the values of `a`.
+    pub fn with_values(&self, a: &DMatrix<f64>) -> Self {
+        let blocks = self
+            .blocks
+            .iter()
+            .map(|(idx, _)| {
+                let m = DMatrix::from_fn(idx.len(), idx.len(), |r, c| a[(idx[r], idx[c])]);
+                (idx.clone(), m)
+            })
+            .collect();
+        BlockDiagonal {
+            n: self.n,
+            blocks,
+            place: self.place.clone(),
+        }
+    }
+
+    /// Inverse, block by block, by Cholesky; `None` if a block is not positive definite.
+    pub fn inverse_spd(&self) -> Option<Self> {
+        let blocks = self
+            .blocks
+            .iter()
+            .map(|(idx, m)| Some((idx.clone(), m.clone().cholesky()?.inverse())))
+            .collect::<Option<Vec<_>>>()?;
+        Some(BlockDiagonal {
+            n: self.n,
+            blocks,
+            place: self.place.clone(),
+        })
+    }
+
+    /// y = A x.
+    pub fn mul_to(&self, x: &DVector<f64>, y: &mut DVector<f64>) {
+        debug_assert_eq!(x.len(), self.n);
+        for (idx, m) in &self.blocks {
+            for (r, &i) in idx.iter().enumerate() {
+                let mut s = 0.0;
+                for (c, &j) in idx.iter().enumerate() {
+                    s += m[(r, c)] * x[j];
+                }
+                y[i] = s;
+            }
+        }
+    }
+
+    /// y += A x.
+    pub fn mul_add_to(&self, x: &DVector<f64>, y: &mut DVector<f64>) {
+        for (idx, m) in &self.blocks {
+            for (r, &i) in idx.iter().enumerate() {
+                let mut s = 0.0;
+                for (c, &j) in idx.iter().enumerate() {
+                    s += m[(r, c)] * x[j];
+                }
+                y[i] += s;
+            }
+        }
+    }
+
+    /// ½ xᵀ A x.
+    pub fn half_quadratic(&self, x: &DVector<f64>) -> f64 {
+        let mut e = 0.0;
+        for (idx, m) in &self.blocks {
+            for (r, &i) in idx.iter().enumerate() {
+                let mut s = 0.0;
+                for (c, &j) in idx.iter().enumerate() {
+                    s += m[(r, c)] * x[j];
+                }
+                e += x[i] * s;
+            }
+        }
+        0.5 * e
+    }
+
+    /// y += alpha · (column `col` of A).
+    pub fn add_column_to(&self, col: usize, alpha: f64, y: &mut [f64]) {
+        let (b, p) = self.place[col];
+        let (idx, m) = &self.blocks[b];
+        for (r, &i) in idx.iter().enumerate() {
+            y[i] += alpha * m[(r, p)];
+        }
+    }
 }

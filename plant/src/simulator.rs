@@ -86,7 +86,6 @@ pub struct Simulator {
     time_s: f64,
     input: LeadscrewState,
     f: DVector<f64>,
-    work: DVector<f64>,
     head: [usize; 3],
     head_x_row: usize,
     y_force: [YForce; 2],
@@ -173,7 +172,6 @@ impl Simulator {
             time_s: 0.0,
             input: *initial,
             f: DVector::zeros(n),
-            work: DVector::zeros(n),
             head,
             head_x_row,
             y_force,
@@ -325,11 +323,10 @@ impl Simulator {
         };
         let fy1 = y_force(&self.y_force[0]);
         let fy2 = y_force(&self.y_force[1]);
-        self.work.gemv(1.0, self.mech.mass(), v, 0.0);
         let (mex, _) = self.mech.load_x();
         let (mey, _) = self.mech.load_y();
         let (vx, vy) = (inp.vx_m_s, inp.vy_m_s);
-        let kinetic = 0.5 * v.dot(&self.work)
+        let kinetic = self.integ.deformation_kinetic_energy()
             + v.dot(mex) * vx
             + v.dot(mey) * vy
             + 0.5 * (self.kin[0] * vx * vx + 2.0 * self.kin[1] * vx * vy + self.kin[2] * vy * vy);

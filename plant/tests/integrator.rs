@@ -305,3 +305,24 @@ fn segment_path_moves_rest_to_rest() {
         );
     }
 }
+
+/// After divergence the error is sticky: later steps return it again instead of garbage.
+#[test]
+fn divergence_is_sticky() {
+    let spec = MechanismSpec::default();
+    let still = LeadscrewState::at_rest(0.15, 0.15);
+    let mut sim = Simulator::new(&spec, 1e-3, &still).unwrap();
+    let bad = LeadscrewState {
+        ay_m_s2: f64::INFINITY,
+        ..still
+    };
+    let t_first = match sim.step(&bad) {
+        Err(PlantError::Diverged { time_s, .. }) => time_s,
+        other => panic!("expected divergence, got {other:?}"),
+    };
+    // the state holds NaN, so compare the variant and its time, not the whole error
+    match sim.step(&still) {
+        Err(PlantError::Diverged { time_s, .. }) => assert_eq!(time_s, t_first),
+        other => panic!("expected the same divergence, got {other:?}"),
+    }
+}
