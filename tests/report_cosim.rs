@@ -127,20 +127,54 @@ fn rectangle_on_the_default_machine() {
     );
 }
 
+/// The paper's circle (R = 10 mm about (150, 150)): as G2 arcs the firmware cuts chords within
+/// its 0.002 mm arc tolerance, so the planned radial deviation (eq. 14) stays in
+/// [−0.002, 0] mm; as 5° chords in the file, the planned path is those chords and its deepest
+/// point is their sagitta R(1 − cos 2.5°) = 9.52 µm. Steps of 0.150 mm keep the stepped
+/// position within half a step per axis of the planned one.
 #[test]
 fn circle_on_the_default_machine() {
-    for file in ["circle.gcode", "circle-chords.gcode"] {
+    let sagitta_mm = 10.0 * (1.0 - 2.5f64.to_radians().cos());
+    for (file, source) in [("circle.gcode", "Arcs"), ("circle-chords.gcode", "Chords")] {
         let r = run(&args(file));
         let s = &r.comparison.summary;
-        eprintln!(
-            "{file}: {}",
-            serde_json::to_string_pretty(&s.radial_deviation_mm).unwrap()
+        let radial = s.radial_deviation_mm.as_ref().expect("a circle program");
+        assert_eq!(format!("{:?}", radial.source), source);
+        assert!(
+            radial
+                .center
+                .distance_mm(stepflex::compare::Point::new(150.0, 150.0))
+                < 1e-4
         );
+        assert!((radial.radius_mm - 10.0).abs() < 1e-4);
+        let planned = radial.stages.planned;
+        let deepest = planned.min_signed.unwrap();
+        match source {
+            "Arcs" => assert!((-0.002 - 1e-6..0.0).contains(&deepest), "{deepest}"),
+            _ => assert!(
+                (deepest + sagitta_mm).abs() < 1e-4,
+                "{deepest} vs {sagitta_mm}"
+            ),
+        }
+        assert!(planned.max_signed.unwrap() < 1e-4);
+        let stepped = radial.stages.stepped.max.unwrap();
+        assert!(stepped <= 0.075 * 2f64.sqrt() + 0.002 + 1e-6, "{stepped}");
+        assert_eq!(radial.stages.head.count, s.samples.deposition);
+        let name = file.trim_end_matches(".gcode");
         keep(
-            file.trim_end_matches(".gcode"),
+            name,
             &r,
             &ReportOptions {
                 title: file.into(),
+                ..Default::default()
+            },
+        );
+        keep(
+            &format!("{name}-structure"),
+            &r,
+            &ReportOptions {
+                title: format!("{file}, structure"),
+                path_deviation: stepflex::report::PathDeviation::Structure,
                 ..Default::default()
             },
         );
