@@ -9,6 +9,12 @@
 //! memory; [`WorstPlaces`] keeps the worst source lines; [`RadialTracker`] the paper's radial
 //! deviation for circle programs; [`PlotData`] the decimated series for the report.
 //!
+//! Memory: the statistics are fixed-size per group (about 15 KB per stage at 64 histogram
+//! bins per octave); what grows is one small set per layer (8 bins per octave, about 2 KB per
+//! stage) and per feature type (at most 64), never per sample. Cost per sample: four nearest-
+//! point searches over the window (17 pieces by default) and about 24 histogram insertions,
+//! about 2 µs on the development machine.
+//!
 //! ```text
 //! let mut cmp = Comparison::new(ComparisonOptions::default());
 //! let idx = cmp.push_move(&mv, line);          // for every Move, in program order
