@@ -20,6 +20,19 @@ pub fn deviation_from_square_corner_mm(velocity_mm_s: f64, accel_mm_s2: f64) -> 
     velocity_mm_s * velocity_mm_s * (core::f64::consts::SQRT_2 - 1.0) / accel_mm_s2
 }
 
+/// Direction of travel used for the corner angle: the X/Y/Z unit vector, or the E direction
+/// for an extruder-only block (so retract → travel is a 90° corner and the small E share of an
+/// extruding move does not bend its corners).
+fn direction(unit: &PerAxis<f64>) -> PerAxis<f64> {
+    let xyz2 = unit[0] * unit[0] + unit[1] * unit[1] + unit[2] * unit[2];
+    if xyz2 > 0.0 {
+        let inv = 1.0 / sqrt(xyz2);
+        [unit[0] * inv, unit[1] * inv, unit[2] * inv, 0.0]
+    } else {
+        [0.0, 0.0, 0.0, if unit[3] < 0.0 { -1.0 } else { 1.0 }]
+    }
+}
+
 /// Square of the largest speed at the junction from unit direction `prev` into `next`,
 /// mm²/s², at acceleration `accel_mm_s2` with junction deviation `deviation_mm`. Returns
 /// `f64::INFINITY` for a straight continuation and 0 for a full reversal.
@@ -29,7 +42,8 @@ pub fn junction_speed2(
     accel_mm_s2: f64,
     deviation_mm: f64,
 ) -> f64 {
-    let dot: f64 = prev.iter().zip(next.iter()).map(|(a, b)| a * b).sum();
+    let (p, n) = (direction(prev), direction(next));
+    let dot: f64 = p.iter().zip(n.iter()).map(|(a, b)| a * b).sum();
     let cos_theta = -dot;
     if cos_theta > 0.999_999 {
         return 0.0; // reversal
