@@ -9,6 +9,7 @@ use clap::Args;
 use crate::compare::ComparisonOptions;
 use crate::cosim::{self, NutModel, Recorder, RecorderOptions, RunOptions};
 use crate::machine::{self, MachineProfile};
+use crate::report;
 use crate::summary::{RunSetup, RunSummary};
 
 #[derive(Debug, Args, Clone)]
@@ -83,7 +84,13 @@ pub fn run(args: RunArgs) -> anyhow::Result<ExitCode> {
         write_outputs(&s.dir, &result)?;
         s.commit()?;
     }
-    print_summary(&result.summary, args.json)?;
+    report_diagnostics(&result.summary);
+    if args.json {
+        let mut out = std::io::stdout().lock();
+        out.write_all(summary_document(&result)?.as_bytes())?;
+    } else {
+        print_summary(&result.summary)?;
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -239,21 +246,63 @@ fn progress_bar(size: Option<u64>, quiet: bool) -> Option<indicatif::ProgressBar
     Some(bar)
 }
 
+/// The run's sections of `summary.json` (input, machine, firmware and plant statistics) beside
+/// the comparison's.
+fn run_sections(
+    summary: &RunSummary,
+) -> anyhow::Result<serde_json::Map<String, serde_json::Value>> {
+    match serde_json::to_value(summary)? {
+        serde_json::Value::Object(map) => Ok(map),
+        _ => anyhow::bail!("internal error: the run summary is not a JSON object"),
+    }
+}
+
+/// `summary.json` as text: the same document `--json` prints.
+pub fn summary_document(result: &RunResult) -> anyhow::Result<String> {
+    Ok(report::summary_json(
+        &result.comparison.summary,
+        &run_sections(&result.summary)?,
+    )?)
+}
+
 fn write_outputs(dir: &Path, result: &RunResult) -> anyhow::Result<()> {
-    let path = dir.join("summary.json");
-    let text = serde_json::to_string_pretty(&result.summary)?;
-    std::fs::write(&path, text + "\n")
-        .with_context(|| format!("cannot write {}", path.display()))?;
+    let opts = report::ReportOptions {
+        title: result.summary.input.clone(),
+        amplification: None,
+        path_deviation: report::PathDeviation::Total,
+        extra: run_sections(&result.summary)?,
+    };
+    report::write_all(
+        dir,
+        &result.comparison.summary,
+        &result.comparison.plot_data,
+        &opts,
+    )?;
     Ok(())
 }
 
-fn print_summary(s: &RunSummary, json: bool) -> anyhow::Result<()> {
-    let mut out = std::io::stdout().lock();
-    if json {
-        serde_json::to_writer_pretty(&mut out, s)?;
-        writeln!(out)?;
-        return Ok(());
+/// Lenient-mode errors and warnings are never silent: say how many and show the first ones.
+fn report_diagnostics(s: &RunSummary) {
+    let g = &s.gcode;
+    if g.errors > 0 {
+        eprintln!(
+            "stepflex: warning: {} G-code line(s) skipped because of errors (lenient mode; --strict stops at the first)",
+            g.errors
+        );
+        for e in g.first_errors.iter().take(3) {
+            eprintln!("  {e}");
+        }
     }
+    if g.warnings > 0 {
+        eprintln!("stepflex: {} G-code warning(s)", g.warnings);
+        for w in g.first_warnings.iter().take(3) {
+            eprintln!("  {w}");
+        }
+    }
+}
+
+fn print_summary(s: &RunSummary) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
     let dep = &s.comparison.contour_error_mm.deposition;
     let um = |mm: Option<f64>| match mm {
         Some(v) => format!("{:.3}", v * 1e3),
