@@ -30,6 +30,7 @@ const MAX_MANTISSA_DIGITS: u32 = 19;
 ///
 /// Returns the value and the number of bytes consumed, or `None` when `bytes` does not start
 /// with a number (no digit before or after the optional point: `-`, `.`, `+.`).
+#[inline]
 pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
     let mut i = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
@@ -76,6 +77,8 @@ pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
 }
 
 /// Correctly rounded conversion of a validated `[+-]digits[.digits]` slice by `core`.
+#[cold]
+#[inline(never)]
 fn slow_path(number: &[u8]) -> Option<f64> {
     // The slice holds only ASCII sign, digits and one point, so it is valid UTF-8; `core`
     // rejects a bare trailing point on some versions, so the forms are normalised first.
