@@ -223,7 +223,17 @@ pub fn check_contract(config: &MachineConfig, blocks: &[PlannedBlock], steps: &[
         let t_s = s.tick.0 as f64 / hz;
         let b = block_at(blocks, t_s);
         let planned_steps = b.position_at_s(t_s)[i] / a.step_mm;
-        let motion_steps = b.profile.cruise_mm_s * b.unit[i].abs() / hz / a.step_mm;
+        // One tick of motion: at the fastest of the blocks within a tick of the step (a step
+        // rounded across a block boundary moves at the neighbouring block's speed).
+        let motion_steps = [t_s - 1.0 / hz, t_s, t_s + 1.0 / hz]
+            .iter()
+            .map(|&t| {
+                let b = block_at(blocks, t);
+                b.profile.cruise_mm_s * b.unit[i].abs()
+            })
+            .fold(0.0, f64::max)
+            / hz
+            / a.step_mm;
         let mut allowed = 0.5 + motion_steps + 1e-6;
         if held {
             allowed += motion_steps * (rev_gap + 1) as f64;
