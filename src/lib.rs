@@ -7,5 +7,7 @@ pub mod cli;
 pub mod compare;
 pub mod cosim;
 pub mod machine;
+pub mod paper;
 pub mod report;
 pub mod summary;
+pub mod sweep;

@@ -1,14 +1,167 @@
-//! `stepflex sweep`: a design sweep over machine parameters, speeds and files.
+//! `stepflex sweep`: a design sweep over machine parameters, speeds and files; and
+//! `stepflex sweep merge`, which joins shard CSVs into the CSV of the whole sweep.
 use std::{path::PathBuf, process::ExitCode};
 
-use clap::Args;
+use anyhow::Context;
+use clap::{Args, Subcommand};
+
+use crate::machine;
+use crate::sweep::{self, heatmap, run, Parameter, Shard, SweepSpec, SweepTable};
 
 #[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct SweepArgs {
-    /// G-code files.
-    pub files: Vec<PathBuf>,
+    #[command(subcommand)]
+    pub command: Option<SweepCommand>,
+    #[command(flatten)]
+    pub run: SweepRunArgs,
 }
 
-pub fn run(_args: SweepArgs) -> anyhow::Result<ExitCode> {
-    anyhow::bail!("sweep is not implemented yet")
+#[derive(Debug, Subcommand)]
+pub enum SweepCommand {
+    /// Join shard CSVs (`--shard i/n` runs) into exactly the CSV the unsharded sweep writes.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Shard CSVs (sweep.csv of each shard; timing.csv files merge the same way).
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Merged CSV.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepRunArgs {
+    /// G-code files (each is swept over every parameter combination).
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Swept profile value, `KEY=V1,V2,...` (repeatable; the cases are the cartesian product).
+    #[arg(long = "set", value_name = "KEY=V1,V2,...")]
+    pub set: Vec<String>,
+    /// Deposition feeds, mm/s (a feed override per case), e.g. `5,10,20,50`.
+    #[arg(long, value_delimiter = ',')]
+    pub speed: Vec<f64>,
+    /// Machine profile: a built-in name or a TOML file.
+    #[arg(long, default_value = machine::DEFAULT_PRESET)]
+    pub machine: String,
+    /// Nuts follow the planned trajectory exactly (no step quantisation or actuator dynamics).
+    #[arg(long)]
+    pub ideal: bool,
+    /// Output directory: sweep.csv (case metrics), timing.csv (wall-clock columns), heatmap.svg.
+    #[arg(long, default_value = "out/sweep")]
+    pub out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only shard I of N (1-based, interleaved: case k goes to shard k mod N + 1).
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Heat map of two parameter columns, `X,Y` (e.g. `speed_mm_s,beams.diameter_mm`).
+    #[arg(long, value_name = "X,Y")]
+    pub heatmap: Option<String>,
+    /// Metric of the heat map.
+    #[arg(long, default_value = heatmap::DEFAULT_METRIC)]
+    pub metric: String,
+}
+
+pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    match args.command {
+        Some(SweepCommand::Merge(m)) => merge(m),
+        None => sweep_run(args.run),
+    }
+}
+
+fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
+    let tables = args
+        .shards
+        .iter()
+        .map(|p| {
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            SweepTable::parse(&text).with_context(|| format!("reading {}", p.display()))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let merged = SweepTable::merge(tables)?;
+    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    std::fs::write(&args.out, merged.to_csv())
+        .with_context(|| format!("writing {}", args.out.display()))?;
+    println!(
+        "merged {} cases into {}",
+        merged.rows.len(),
+        args.out.display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
+    let parameters = args
+        .set
+        .iter()
+        .map(|s| Parameter::parse(s))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    for s in &args.speed {
+        anyhow::ensure!(
+            *s > 0.0 && s.is_finite(),
+            "--speed values must be > 0, got {s}"
+        );
+    }
+    let heat = args
+        .heatmap
+        .as_deref()
+        .map(|h| {
+            h.split_once(',')
+                .map(|(x, y)| (x.trim().to_string(), y.trim().to_string()))
+                .ok_or_else(|| anyhow::anyhow!("--heatmap wants X,Y, got '{h}'"))
+        })
+        .transpose()?;
+    let spec = SweepSpec {
+        files: args.files.clone(),
+        parameters,
+        speeds_mm_s: args.speed.clone(),
+        machine: args.machine.clone(),
+        ideal: args.ideal,
+    };
+    // Validate the profile and every value before starting (fail fast, naming the key).
+    let all = sweep::expand(&spec);
+    for p in &spec.parameters {
+        for v in &p.values {
+            machine::load(&spec.machine, &[format!("{}={v}", p.key)])?;
+        }
+    }
+    let cases = match args.shard.as_deref().map(Shard::parse).transpose()? {
+        Some(shard) => shard.select(&all),
+        None => all.clone(),
+    };
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(j) = args.jobs {
+        anyhow::ensure!(j >= 1, "--jobs must be at least 1");
+        pool = pool.num_threads(j);
+    }
+    let pool = pool.build().context("starting the worker threads")?;
+    let t0 = std::time::Instant::now();
+    let outputs = pool.install(|| run::run_cases(&spec, &cases))?;
+    let (main, timing) = run::tables(&spec, &outputs);
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    std::fs::write(args.out.join("sweep.csv"), main.to_csv()).context("writing sweep.csv")?;
+    std::fs::write(args.out.join("timing.csv"), timing.to_csv()).context("writing timing.csv")?;
+    if let Some((x, y)) = heat {
+        let map = heatmap::heatmap(&main, &x, &y, &args.metric)?;
+        std::fs::write(args.out.join("heatmap.svg"), map.to_svg())
+            .context("writing heatmap.svg")?;
+    }
+    println!(
+        "{} of {} cases on {} threads in {:.1} s; wrote {}",
+        cases.len(),
+        all.len(),
+        pool.current_num_threads(),
+        t0.elapsed().as_secs_f64(),
+        args.out.join("sweep.csv").display()
+    );
+    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,17 @@
+//! Design sweeps: cases from parameter lists, run in parallel through the full pipeline.
+//!
+//! [`cases`] expands files × `--set` lists × speeds into a deterministic case list,
+//! [`shard`] picks one shard of it, [`run`] executes cases through `cli::run::execute` on a
+//! rayon pool, [`flatten`] turns each summary into dotted numeric columns, [`table`] writes,
+//! reads and merges the CSV, [`heatmap`] draws two parameters against one metric.
+
+pub mod cases;
+pub mod flatten;
+pub mod heatmap;
+pub mod run;
+pub mod shard;
+pub mod table;
+
+pub use cases::{expand, Parameter, SweepCase, SweepSpec};
+pub use shard::Shard;
+pub use table::SweepTable;
