@@ -174,6 +174,8 @@ struct Head {
     column: u32,
     /// Index of the word in the line.
     index: usize,
+    /// Interpreted or recognised (see [`is_known`]).
+    known: bool,
 }
 
 impl Head {
@@ -386,7 +388,7 @@ impl Interpreter {
             // The words after a code this interpreter does not know are its parameters, even
             // when they look like commands (Bambu's `M1006 A0 ... M60 E37`): only known codes
             // share a line with others (`M05 M30`, `G53 G90 G40`).
-            if heads.last().is_some_and(|h| !is_known(h)) {
+            if heads.last().is_some_and(|h| !h.known) {
                 break;
             }
             let is_head = match w.letter {
@@ -473,13 +475,16 @@ impl Interpreter {
         } else {
             None
         };
-        Ok(Head {
+        let mut head = Head {
             letter: w.letter,
             number,
             subcode,
             column: w.column,
             index,
-        })
+            known: true,
+        };
+        head.known = is_known(&head);
+        Ok(head)
     }
 
     /// A line with no command word: bare axis words continue the modal motion (CNC style),
@@ -494,6 +499,7 @@ impl Interpreter {
                     subcode: None,
                     column: words[0].column,
                     index: 0,
+                    known: true,
                 };
                 return self.motion(st, &head, &params, ctx);
             }
@@ -561,7 +567,7 @@ impl Interpreter {
             }
             (b'G', 92, None) => self.set_position(st, head, params, ctx),
             (b'G', _, _) => {
-                if !is_known(head) {
+                if !head.known {
                     ctx.warn(unknown(ctx.line, head));
                 }
                 ctx.emit(column, CommandKind::NonMotion { code: head.code() })
@@ -595,7 +601,7 @@ impl Interpreter {
                 None => ctx.emit(column, CommandKind::NonMotion { code: head.code() }),
             },
             (b'M', _, _) => {
-                if !is_known(head) {
+                if !head.known {
                     ctx.warn(unknown(ctx.line, head));
                 }
                 ctx.emit(column, CommandKind::NonMotion { code: head.code() })

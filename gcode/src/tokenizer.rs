@@ -131,13 +131,55 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
         return Ok(tokens);
     }
     let mut first_word = true;
-    while i < bytes.len() {
+    let len = bytes.len();
+    while i < len {
         let b = bytes[i];
-        if is_space(b) {
-            i += 1;
+        // Letters first: most bytes at a word position start a word.
+        if b.is_ascii_alphabetic() {
+            let next = if i + 1 < len { bytes[i + 1] } else { b' ' };
+            if first_word && (next.is_ascii_alphabetic() || next == b'_') {
+                i = extended(bytes, i, &mut tokens);
+                continue;
+            }
+            let letter = b.to_ascii_uppercase();
+            let column = column_of(i);
+            let mut j = i + 1;
+            if next == b' ' || next == b'\t' {
+                while j < len && matches!(bytes[j], b' ' | b'\t') {
+                    j += 1;
+                }
+            }
+            let value = match bytes.get(j) {
+                Some(&c) if c.is_ascii_digit() || matches!(c, b'.' | b'-' | b'+') => {
+                    let (v, n) = parse_decimal(&bytes[j..])
+                        .ok_or_else(|| TokenError::new(ErrorCode::BadNumber, i, Some(letter)))?;
+                    i = j + n;
+                    Some(v)
+                }
+                _ => {
+                    i += 1;
+                    None
+                }
+            };
+            if first_word && letter == b'N' && value.is_some() {
+                tokens.line_number = value;
+                continue;
+            }
+            first_word = false;
+            words
+                .push(Word {
+                    letter,
+                    value,
+                    column,
+                })
+                .map_err(|_| TokenError::new(ErrorCode::TooManyWords, i, Some(letter)))?;
+            if letter == b'M' && value.is_some_and(takes_text) {
+                i = text(bytes, i, &mut tokens)?;
+            }
             continue;
         }
         match b {
+            b' ' | b'\t' | b'\r' | b'\n' | 0x0B | 0x0C => i += 1,
             b';' => {
                 tokens.comment = Some(&bytes[i + 1..]);
                 break;
@@ -157,49 +199,7 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
                 }
                 break;
             }
-            _ if b.is_ascii_alphabetic() => {
-                let next = bytes.get(i + 1).copied().unwrap_or(b' ');
-                if first_word && (next.is_ascii_alphabetic() || next == b'_') {
-                    i = extended(bytes, i, &mut tokens);
-                    continue;
-                }
-                let letter = b.to_ascii_uppercase();
-                let column = column_of(i);
-                let mut j = i + 1;
-                while j < bytes.len() && matches!(bytes[j], b' ' | b'\t') {
-                    j += 1;
-                }
-                let value = match bytes.get(j) {
-                    Some(c) if c.is_ascii_digit() || matches!(c, b'.' | b'-' | b'+') => {
-                        let (v, n) = parse_decimal(&bytes[j..]).ok_or_else(|| {
-                            TokenError::new(ErrorCode::BadNumber, i, Some(letter))
-                        })?;
-                        i = j + n;
-                        Some(v)
-                    }
-                    _ => {
-                        i += 1;
-                        None
-                    }
-                };
-                if first_word && letter == b'N' && value.is_some() {
-                    tokens.line_number = value;
-                    continue;
-                }
-                first_word = false;
-                let word = Word {
-                    letter,
-                    value,
-                    column,
-                };
-                words
-                    .push(word)
-                    .map_err(|_| TokenError::new(ErrorCode::TooManyWords, i, Some(letter)))?;
-                if letter == b'M' && value.is_some_and(takes_text) {
-                    i = text(bytes, i, &mut tokens)?;
-                }
-            }
-            _ if b.is_ascii_digit() || matches!(b, b'.' | b'-' | b'+') => {
+            b'0'..=b'9' | b'.' | b'-' | b'+' => {
                 let letter = words.last().map(|w| w.letter);
                 return Err(TokenError::new(ErrorCode::BadNumber, i, letter));
             }
