@@ -4,9 +4,10 @@
 //! `q(s) = (start + uᵢ·s) / step` at distance `s` along the block. The stepped position is
 //! `n = floor(q + ½)` (nearest step, half up), so a step is due exactly when `q` crosses a
 //! half-step boundary `n ± ½`. Those crossings are equally spaced in `s`
-//! (`Δs = step / |uᵢ|`); each one's instant comes from inverting the block's trapezoid
-//! ([`crate::Trapezoid::time_at_distance_s`]: one square root on a ramp, one division in the
-//! cruise), with no per-tick loop. The axes of a block are merged in time order.
+//! (`Δs = step / |uᵢ|`); each one's instant comes from inverting the block's trapezoid once per
+//! block into timer ticks (`TickClock`: one square root per step on a ramp, one multiplication
+//! in the cruise), computed in batches per axis, with no per-tick loop. The axes of a block
+//! are merged in time order by a branch-free minimum over packed (tick, axis) keys.
 //!
 //! # Accuracy contract
 //! 1. Net steps: after every block an axis stands at `floor(end / step + ½)` steps.
