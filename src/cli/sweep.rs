@@ -155,6 +155,17 @@ fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
         std::fs::write(args.out.join("heatmap.svg"), map.to_svg())
             .context("writing heatmap.svg")?;
     }
+    let clamped = main
+        .rows
+        .iter()
+        .filter(|r| r.metrics.get("clamped_blocks").is_some_and(|v| v != "0"))
+        .count();
+    if clamped > 0 {
+        eprintln!(
+            "stepflex: note: {clamped} case(s) had feeds lowered to the profile's axis or step-rate limits \
+             (column clamped_blocks); raise them with --set, e.g. axes.x.max_velocity_mm_s=60 and axes.x.max_step_rate_hz (same for y)"
+        );
+    }
     println!(
         "{} of {} cases on {} threads in {:.1} s; wrote {}",
         cases.len(),

@@ -40,20 +40,31 @@ impl Row {
 
     /// Verdict for each metric: "holds"/"fails" for bounds, the ratio for values.
     pub fn verdict(&self) -> [String; 2] {
-        self.ours.map(|o| match self.kind {
-            Kind::Value => format!("ratio {:.2}", o / self.quoted.value),
-            Kind::UpperBound => if o < self.quoted.value {
-                "holds"
-            } else {
-                "fails"
+        self.ours.map(|o| {
+            let ratio = o / self.quoted.value;
+            match self.kind {
+                Kind::Value => format!("ratio {ratio:.2}"),
+                Kind::UpperBound => {
+                    format!(
+                        "{} (ratio {ratio:.3})",
+                        if o < self.quoted.value {
+                            "holds"
+                        } else {
+                            "fails"
+                        }
+                    )
+                }
+                Kind::LowerBound => {
+                    format!(
+                        "{} (ratio {ratio:.1})",
+                        if o > self.quoted.value {
+                            "holds"
+                        } else {
+                            "fails"
+                        }
+                    )
+                }
             }
-            .to_string(),
-            Kind::LowerBound => if o > self.quoted.value {
-                "holds"
-            } else {
-                "fails"
-            }
-            .to_string(),
         })
     }
 }

@@ -87,6 +87,49 @@ pub fn markdown(input: &ReportInput) -> String {
         res.cases.iter().map(|r| r.wall_s).sum::<f64>()
     );
 
+    let _ = writeln!(s, "## Summary\n");
+    for &model in &models {
+        for &start in &starts {
+            let (Some(rows), Some(tr)) = (
+                comparison::rows(res, model, start),
+                trends::check(res, model, start, Metric::AfterFirstTurn),
+            ) else {
+                continue;
+            };
+            let bounds: Vec<_> = rows.iter().filter(|r| r.kind != Kind::Value).collect();
+            let kept = bounds
+                .iter()
+                .filter(|r| !r.verdict()[1].starts_with("fails"))
+                .count();
+            let values: Vec<String> = rows
+                .iter()
+                .filter(|r| r.kind == Kind::Value)
+                .map(|r| {
+                    format!(
+                        "{} {} → ratio {:.2}",
+                        r.quoted.printed,
+                        r.quoted.unit,
+                        r.ratio()[1]
+                    )
+                })
+                .collect();
+            let holding = tr.iter().filter(|t| t.holds).count();
+            let failing: Vec<&str> = tr.iter().filter(|t| !t.holds).map(|t| t.claim).collect();
+            let _ = writeln!(
+                s,
+                "- {} model, {} start (turns 2–10): quoted bounds respected {kept} of {}; quoted values {}; trend claims holding {holding} of {}{}{}.",
+                model.label(),
+                start_label(start),
+                bounds.len(),
+                values.join(", "),
+                tr.len(),
+                if failing.is_empty() { "" } else { "; not holding: " },
+                failing.join("; ")
+            );
+        }
+    }
+    let _ = writeln!(s);
+
     if let Some(c) = input.convergence {
         let _ = writeln!(s, "## Refined model: mesh convergence\n");
         let _ = writeln!(
