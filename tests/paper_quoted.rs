@@ -94,5 +94,6 @@ fn paper_model_reproduces_the_quoted_bounds_and_peaks() {
 
 #[test]
 fn refined_model_reproduces_the_quoted_bounds_and_peaks() {
-    check_model(Model::Refined { elements: 4 });
+    // N = 8: what the convergence check of `stepflex paper` picks (see paper.md).
+    check_model(Model::Refined { elements: 8 });
 }
