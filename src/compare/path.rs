@@ -34,7 +34,6 @@ pub struct ContourFoot {
 /// A piece's nearest point while the search runs (squared distance, no tangent yet).
 #[derive(Debug, Clone, Copy)]
 struct Candidate {
-    u: f64,
     at: FootAt,
     point: Point,
     d2_mm2: f64,
@@ -103,11 +102,9 @@ impl CommandedPath {
             .iter()
             .filter(|pc| pc.index >= lo && pc.index <= hi && !pc.is_degenerate())
         {
-            let (u, at) = piece.foot_fraction(p);
-            let point = piece.point_at(u);
+            let (point, at) = piece.nearest_point(p);
             let d = p.minus(point);
             let foot = Candidate {
-                u,
                 at,
                 point,
                 d2_mm2: d.dot(d),
@@ -127,7 +124,7 @@ impl CommandedPath {
         let (piece, c) = best?;
         let foot = Foot {
             point: c.point,
-            tangent: piece.tangent_at(c.u),
+            tangent: piece.tangent_at_point(c.point),
             distance_mm: c.d2_mm2.sqrt(),
             at: c.at,
         };

@@ -75,6 +75,9 @@ pub struct Piece {
     pub line: u32,
     /// XY path length, mm (computed once: the search tests it for every sample).
     pub length_mm: f64,
+    /// End points, computed once (the search compares against them for every sample).
+    start_mm: Point,
+    end_mm: Point,
 }
 
 impl Piece {
@@ -101,15 +104,22 @@ impl Piece {
                 }
             }
         };
-        Piece {
+        let mut piece = Piece {
             index,
             length_mm: shape_length_mm(&shape),
+            start_mm: from,
+            end_mm: to,
             shape,
             kind: mv.kind.into(),
             feature: mv.feature.clone(),
             layer: mv.layer,
             line,
-        }
+        };
+        // The arc's own end points (on its radius), not the G-code's, which may differ by the
+        // radius tolerance.
+        piece.start_mm = piece.point_at(0.0);
+        piece.end_mm = piece.point_at(1.0);
+        piece
     }
 
     /// True when the piece has no XY extent (no direction, no side).
@@ -154,11 +164,78 @@ impl Piece {
     }
 
     pub fn start(&self) -> Point {
-        self.point_at(0.0)
+        self.start_mm
     }
 
     pub fn end(&self) -> Point {
-        self.point_at(1.0)
+        self.end_mm
+    }
+
+    /// Nearest point of this piece to `p` and where it lies, without trigonometry: the search
+    /// calls this for every piece in its window and every stage of every sample.
+    ///
+    /// On an arc the nearest interior point is the centre plus the radius along the query's
+    /// direction, `c + R·r/|r|`; it is the foot when that direction lies within the swept
+    /// angle, which cross products with the start and end radii decide. Otherwise the nearer
+    /// end point is.
+    pub fn nearest_point(&self, p: Point) -> (Point, FootAt) {
+        match self.shape {
+            PieceShape::Line { .. } => {
+                let (u, at) = self.foot_fraction(p);
+                (self.point_at(u), at)
+            }
+            PieceShape::Arc {
+                center,
+                radius_mm,
+                sweep_rad,
+                ..
+            } => {
+                let r = p.minus(center);
+                let r_norm = r.norm_mm();
+                if r_norm == 0.0 || sweep_rad == 0.0 {
+                    return (self.start_mm, FootAt::Start);
+                }
+                let inside = sweep_rad.abs() >= std::f64::consts::TAU || {
+                    // Counter-clockwise from `a` to `b` over `sweep` (≤ 2π).
+                    let (a, b) = if sweep_rad > 0.0 {
+                        (self.start_mm.minus(center), self.end_mm.minus(center))
+                    } else {
+                        (self.end_mm.minus(center), self.start_mm.minus(center))
+                    };
+                    let after_a = a.cross(r) >= 0.0;
+                    let before_b = r.cross(b) >= 0.0;
+                    if sweep_rad.abs() <= std::f64::consts::PI {
+                        after_a && before_b
+                    } else {
+                        after_a || before_b
+                    }
+                };
+                if inside {
+                    (center.plus(r.scale(radius_mm / r_norm)), FootAt::Interior)
+                } else if p.distance_mm(self.start_mm) <= p.distance_mm(self.end_mm) {
+                    (self.start_mm, FootAt::Start)
+                } else {
+                    (self.end_mm, FootAt::End)
+                }
+            }
+        }
+    }
+
+    /// Unit direction of travel at a point of the piece (found by [`Piece::nearest_point`]).
+    pub fn tangent_at_point(&self, point: Point) -> Point {
+        match self.shape {
+            PieceShape::Line { from, to } => to.minus(from).unit(),
+            PieceShape::Arc {
+                center, sweep_rad, ..
+            } => {
+                let radial = point.minus(center).unit();
+                if sweep_rad >= 0.0 {
+                    radial.left_normal()
+                } else {
+                    radial.left_normal().scale(-1.0)
+                }
+            }
+        }
     }
 
     /// Nearest point of this piece to `p`.
