@@ -85,7 +85,7 @@ pub fn run_firmware(
         inner: input,
         bytes: bytes_read,
     };
-    let mut reader = gcode::CommandReader::new(counting, cfg.gcode_options.clone());
+    let mut reader = gcode::CommandReader::new(counting, cfg.gcode_options);
     let mut error: Option<String> = None;
     let mut moves = 0u64;
     for item in reader.by_ref() {
