@@ -110,8 +110,10 @@ pub fn circle_experiment(spec: &CircleSpec) -> Result<CircleResult, PlantError> 
     };
     let n_steps = (duration / dt_target).ceil().max(1.0) as usize;
     let dt = duration / n_steps as f64;
+    // The deviation needs positions only.
     let opts = SimOptions {
         scheme: spec.scheme,
+        energies: false,
         ..SimOptions::default()
     };
     let mut sim = Simulator::with_options(&spec.mechanism, dt, &path.state(0.0), opts)?;

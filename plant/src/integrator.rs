@@ -321,8 +321,9 @@ fn schur_solve(
     schur.resize(m * m, 0.0);
     let lambda = &mut *work.lambda;
     lambda.resize(m, 0.0);
+    // G A⁻¹ Gᵀ is symmetric and the Cholesky factorisation reads its lower triangle only.
     for (i, row) in rows.iter().enumerate() {
-        for j in 0..m {
+        for j in 0..=i {
             schur[i * m + j] = row.iter().map(|&(c, g)| g * z[j * n + c]).sum();
         }
         lambda[i] = row.iter().map(|&(c, g)| g * x[c]).sum();

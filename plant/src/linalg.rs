@@ -3,8 +3,8 @@
 use nalgebra::{DMatrix, DVector};
 
 /// Solve `A x = b` for a symmetric positive definite `A` (row-major `m × m` in `a`, destroyed)
-/// by Cholesky factorisation in place; `b` is overwritten by `x`. Returns false if `A` is not
-/// positive definite.
+/// by Cholesky factorisation in place; `b` is overwritten by `x`. Only the lower triangle of
+/// `a` is read. Returns false if `A` is not positive definite.
 pub fn cholesky_solve_in_place(a: &mut [f64], m: usize, b: &mut [f64]) -> bool {
     for j in 0..m {
         let mut d = a[j * m + j];

@@ -23,6 +23,9 @@ pub struct SimOptions {
     pub scheme: Scheme,
     /// A deformation larger than this (or any non-finite value) is reported as divergence, m.
     pub divergence_limit_m: f64,
+    /// Compute the strain and kinetic energies of every step (a few quadratic forms; a caller
+    /// that needs only positions and forces turns it off, and the energies read NaN).
+    pub energies: bool,
 }
 
 impl Default for SimOptions {
@@ -30,6 +33,7 @@ impl Default for SimOptions {
         SimOptions {
             scheme: Scheme::default(),
             divergence_limit_m: 0.05,
+            energies: true,
         }
     }
 }
@@ -56,9 +60,9 @@ pub struct StepOutput {
     pub leadscrew_force_y1_n: f64,
     /// Force of the Y nut at end 2 on the central beam along +Y, N.
     pub leadscrew_force_y2_n: f64,
-    /// Strain energy ½uᵀKu (beams and support springs), J.
+    /// Strain energy ½uᵀKu (beams and support springs), J (NaN if `SimOptions::energies` is off).
     pub strain_energy_j: f64,
-    /// Kinetic energy of the absolute motion ½q̇ᵀMq̇, J.
+    /// Kinetic energy of the absolute motion ½q̇ᵀMq̇, J (NaN if `SimOptions::energies` is off).
     pub kinetic_energy_j: f64,
 }
 
@@ -303,7 +307,12 @@ impl Simulator {
     }
 
     fn make_output(&mut self) -> StepOutput {
-        let strain_energy_j = self.integ.strain_energy();
+        let energies = self.opts.energies;
+        let strain_energy_j = if energies {
+            self.integ.strain_energy()
+        } else {
+            f64::NAN
+        };
         let inp = self.input;
         let u = &self.integ.u;
         let v = &self.integ.v;
@@ -326,10 +335,15 @@ impl Simulator {
         let (mex, _) = self.mech.load_x();
         let (mey, _) = self.mech.load_y();
         let (vx, vy) = (inp.vx_m_s, inp.vy_m_s);
-        let kinetic = self.integ.deformation_kinetic_energy()
-            + v.dot(mex) * vx
-            + v.dot(mey) * vy
-            + 0.5 * (self.kin[0] * vx * vx + 2.0 * self.kin[1] * vx * vy + self.kin[2] * vy * vy);
+        let kinetic = if energies {
+            self.integ.deformation_kinetic_energy()
+                + v.dot(mex) * vx
+                + v.dot(mey) * vy
+                + 0.5
+                    * (self.kin[0] * vx * vx + 2.0 * self.kin[1] * vx * vy + self.kin[2] * vy * vy)
+        } else {
+            f64::NAN
+        };
         StepOutput {
             time_s: self.time_s,
             head_deformation_x_m: u[ix],

@@ -16,6 +16,10 @@ use super::FirmwareReport;
 /// enough that the plant thread never waits long.
 pub const BATCH_STEPS: usize = 8192;
 
+/// Marks (blocks, moves, dwells) per channel message: a program of many short moves with few
+/// steps must not pile its blocks into one unbounded batch.
+pub const BATCH_MARKS: usize = 256;
+
 /// What the firmware thread needs.
 #[derive(Debug, Clone)]
 pub struct FirmwareStageConfig {
@@ -50,6 +54,15 @@ impl BatchSink {
     }
 }
 
+impl BatchSink {
+    fn push_mark(&mut self, event: MarkEvent) {
+        self.batch.push_mark(event);
+        if self.batch.marks.len() >= BATCH_MARKS {
+            self.flush();
+        }
+    }
+}
+
 impl EventSink for BatchSink {
     #[inline]
     fn step(&mut self, event: StepEvent) {
@@ -59,10 +72,10 @@ impl EventSink for BatchSink {
         }
     }
     fn block(&mut self, block: &PlannedBlock) {
-        self.batch.push_mark(MarkEvent::Block(Box::new(*block)));
+        self.push_mark(MarkEvent::Block(Box::new(*block)));
     }
     fn dwell(&mut self, dwell: &DwellEvent) {
-        self.batch.push_mark(MarkEvent::Dwell(*dwell));
+        self.push_mark(MarkEvent::Dwell(*dwell));
     }
 }
 
@@ -101,8 +114,7 @@ pub fn run_firmware(
             if let (Some(feed), MoveKind::Deposition) = (cfg.deposition_feed_mm_s, mv.kind) {
                 mv.feed_mm_s = feed;
             }
-            sink.batch
-                .push_mark(MarkEvent::Move(Box::new(mv.clone()), command.line));
+            sink.push_mark(MarkEvent::Move(Box::new(mv.clone()), command.line));
         }
         if let Err(e) = fw.process(&command, &mut sink) {
             error = Some(format!("{}: {e}", cfg.source_name));

@@ -131,7 +131,9 @@ struct ChannelSink {
     samples: u64,
 }
 
-const RECORDER_BATCH: usize = 4096;
+/// Samples per recorder message; with the channel bound below this caps the samples in flight
+/// (about 1 MB), so that memory does not depend on how far the plant runs ahead.
+const RECORDER_BATCH: usize = 1024;
 
 impl ChannelSink {
     fn flush(&mut self) -> bool {
@@ -166,7 +168,7 @@ pub fn run(
 ) -> anyhow::Result<RunOutcome> {
     let started = Instant::now();
     let (fw_tx, fw_rx) = crossbeam_channel::bounded::<FirmwareMessage>(opts.channel_batches);
-    let (rec_tx, rec_rx) = crossbeam_channel::bounded::<Vec<RecorderItem>>(16);
+    let (rec_tx, rec_rx) = crossbeam_channel::bounded::<Vec<RecorderItem>>(8);
     let bytes_read = Arc::new(AtomicU64::new(0));
 
     std::thread::scope(|scope| -> anyhow::Result<RunOutcome> {

@@ -39,8 +39,18 @@ pub struct FlexibleStructure {
 impl FlexibleStructure {
     /// Start at rest with the nuts at (`x_m`, `y_m`) in the structure's frame.
     pub fn new(spec: &plant::MechanismSpec, dt_s: f64, x_m: f64, y_m: f64) -> anyhow::Result<Self> {
-        let sim = plant::Simulator::new(spec, dt_s, &plant::LeadscrewState::at_rest(x_m, y_m))
-            .map_err(|e| anyhow::anyhow!("cannot build the plant: {e}"))?;
+        // Positions and forces only: the co-simulation reports no energies.
+        let opts = plant::SimOptions {
+            energies: false,
+            ..plant::SimOptions::default()
+        };
+        let sim = plant::Simulator::with_options(
+            spec,
+            dt_s,
+            &plant::LeadscrewState::at_rest(x_m, y_m),
+            opts,
+        )
+        .map_err(|e| anyhow::anyhow!("cannot build the plant: {e}"))?;
         Ok(Self {
             sim,
             last: plant::StepOutput::default(),

@@ -2,7 +2,10 @@
 //!
 //! The nut rings at the actuator's natural frequency after every step; the structure sees that
 //! ringing as its input, so the step must resolve it: 20 samples per period of the actuator's
-//! natural frequency. In `--ideal` mode the input is the planned trajectory, smooth within each
+//! natural frequency. The step rate enters through the actuator: the nut is evaluated exactly
+//! at every sample however many steps fell in between, so a slow stepper (66.7 steps/s, one
+//! step per 69 samples) and a fast one (24 000 steps/s, several steps per sample) need the same
+//! plant step. In `--ideal` mode the input is the planned trajectory, smooth within each
 //! block, and the structure's heavily damped response needs no more than a 1 ms step.
 //!
 //! Either way the acceleration handed to the structure over a step is the mean one,
@@ -18,7 +21,7 @@ pub const SAMPLES_PER_PERIOD: f64 = 20.0;
 pub fn choose_dt_s(nut_model: NutModel, actuator_hz: f64) -> (f64, &'static str) {
     match nut_model {
         NutModel::Stepped => (
-            round_down_nice(1.0 / (SAMPLES_PER_PERIOD * actuator_hz)),
+            1.0 / (SAMPLES_PER_PERIOD * actuator_hz),
             "20 samples per period of the actuator's natural frequency",
         ),
         NutModel::Ideal => (
@@ -28,20 +31,6 @@ pub fn choose_dt_s(nut_model: NutModel, actuator_hz: f64) -> (f64, &'static str)
     }
 }
 
-/// Round down to 1, 2 or 5 × 10ⁿ so that sample instants are easy to read.
-fn round_down_nice(dt_s: f64) -> f64 {
-    let decade = 10f64.powf(dt_s.log10().floor());
-    let mantissa = dt_s / decade;
-    let nice = if mantissa >= 5.0 {
-        5.0
-    } else if mantissa >= 2.0 {
-        2.0
-    } else {
-        1.0
-    };
-    nice * decade
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -49,14 +38,9 @@ mod tests {
     #[test]
     fn stepped_default_resolves_230_hz_ringing() {
         let (dt, _) = choose_dt_s(NutModel::Stepped, 230.0);
-        assert!(dt <= 1.0 / (20.0 * 230.0));
-        assert!((dt - 2e-4).abs() < 1e-15);
-    }
-
-    #[test]
-    fn nice_rounding() {
-        assert_eq!(round_down_nice(0.000217), 0.0002);
-        assert_eq!(round_down_nice(0.0007), 0.0005);
-        assert!((round_down_nice(0.0013) - 0.001).abs() < 1e-18);
+        // 20 samples per period of 230 Hz.
+        assert!((dt * 230.0 * 20.0 - 1.0).abs() < 1e-12);
+        let (dt_ideal, _) = choose_dt_s(NutModel::Ideal, 230.0);
+        assert_eq!(dt_ideal, 1e-3);
     }
 }
