@@ -290,6 +290,78 @@ impl<R: BufRead> CommandReader<R> {
     }
 }
 
+/// Index of the first `\n` in `bytes`, eight bytes at a time (SWAR), then byte by byte.
+fn find_newline(bytes: &[u8]) -> Option<usize> {
+    const LO: u64 = 0x0101_0101_0101_0101;
+    const HI: u64 = 0x8080_8080_8080_8080;
+    const NL: u64 = LO * b'\n' as u64;
+    let mut chunks = bytes.chunks_exact(8);
+    let mut base = 0;
+    for chunk in chunks.by_ref() {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let x = u64::from_le_bytes(word) ^ NL;
+        // Exact: the lowest set high bit marks the first zero byte (borrows only go upward).
+        let zero = x.wrapping_sub(LO) & !x & HI;
+        if zero != 0 {
+            return Some(base + (zero.trailing_zeros() / 8) as usize);
+        }
+        base += 8;
+    }
+    chunks
+        .remainder()
+        .iter()
+        .position(|&b| b == b'\n')
+        .map(|p| base + p)
+}
+
+/// The parts of a [`CommandReader`] that handle one line once it is read (borrowed apart
+/// from the `BufRead`, so that a line can be interpreted in place in the reader's buffer).
+struct LineSink<'a> {
+    interpreter: &'a mut Interpreter,
+    out: &'a mut LineOutput,
+    diagnostics: &'a mut Diagnostics,
+    codes: &'a mut CodeCounts,
+    strict: bool,
+    done: &'a mut bool,
+}
+
+impl LineSink<'_> {
+    /// Interprets line number `line`; `Some` when the iterator must return an error now.
+    fn line(&mut self, bytes: &[u8], too_long: bool, line: u32) -> Option<Error> {
+        let result = if too_long {
+            self.out.clear();
+            let max = self.interpreter.options().max_line_bytes;
+            let column = u32::try_from(max + 1).unwrap_or(u32::MAX);
+            let mut e = Error::new(line, column, ErrorCode::LineTooLong);
+            e.limit = Some(max as f64);
+            Err(e)
+        } else {
+            self.interpreter.interpret_line(bytes, line, self.out)
+        };
+        for w in &self.out.warnings {
+            self.diagnostics.warning(*w);
+        }
+        for code in &self.out.codes {
+            self.codes.add(code);
+        }
+        match result {
+            Ok(()) => {
+                self.out.commands.reverse();
+                None
+            }
+            Err(e) => {
+                self.diagnostics.error(e);
+                if self.strict {
+                    *self.done = true;
+                    return Some(e);
+                }
+                None
+            }
+        }
+    }
+}
+
 impl<R: BufRead> Iterator for CommandReader<R> {
     type Item = Result<Command, Error>;
 
@@ -300,6 +372,44 @@ impl<R: BufRead> Iterator for CommandReader<R> {
             }
             if self.done {
                 return None;
+            }
+            // Fast path: the whole line, with its `\n`, is in the reader's buffer. It is
+            // interpreted in place, with the same limits as `read_line`'s.
+            let max = self.interpreter.options().max_line_bytes;
+            let found = match self.reader.fill_buf() {
+                Ok(chunk) => find_newline(chunk).map(|p| {
+                    let mut line = &chunk[..p];
+                    if let [rest @ .., b'\r'] = line {
+                        line = rest;
+                    }
+                    let too_long = line.len() > max;
+                    self.lines = self.lines.saturating_add(1);
+                    let mut sink = LineSink {
+                        interpreter: &mut self.interpreter,
+                        out: &mut self.out,
+                        diagnostics: &mut self.diagnostics,
+                        codes: &mut self.codes,
+                        strict: self.strict,
+                        done: &mut self.done,
+                    };
+                    (p + 1, sink.line(line, too_long, self.lines))
+                }),
+                Err(e) if e.kind() == io::ErrorKind::Interrupted => None,
+                Err(e) => {
+                    self.done = true;
+                    self.io_error = Some(e);
+                    let err = Error::new(self.lines.saturating_add(1), 0, ErrorCode::Io);
+                    self.diagnostics.error(err);
+                    return Some(Err(err));
+                }
+            };
+            if let Some((used, error)) = found {
+                self.reader.consume(used);
+                self.bytes += used as u64;
+                if let Some(e) = error {
+                    return Some(Err(e));
+                }
+                continue;
             }
             let too_long = match self.read_line() {
                 Ok(Some(too_long)) => too_long,
@@ -316,33 +426,41 @@ impl<R: BufRead> Iterator for CommandReader<R> {
                 }
             };
             self.lines = self.lines.saturating_add(1);
-            let result = if too_long {
-                self.out.clear();
-                let max = self.interpreter.options().max_line_bytes;
-                let column = u32::try_from(max + 1).unwrap_or(u32::MAX);
-                let mut e = Error::new(self.lines, column, ErrorCode::LineTooLong);
-                e.limit = Some(max as f64);
-                Err(e)
-            } else {
-                self.interpreter
-                    .interpret_line(&self.buf, self.lines, &mut self.out)
+            let mut sink = LineSink {
+                interpreter: &mut self.interpreter,
+                out: &mut self.out,
+                diagnostics: &mut self.diagnostics,
+                codes: &mut self.codes,
+                strict: self.strict,
+                done: &mut self.done,
             };
-            for w in &self.out.warnings {
-                self.diagnostics.warning(*w);
+            if let Some(e) = sink.line(&self.buf, too_long, self.lines) {
+                return Some(Err(e));
             }
-            for code in &self.out.codes {
-                self.codes.add(code);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::find_newline;
+
+    #[test]
+    fn find_newline_agrees_with_position() {
+        let mut bytes = [b'a'; 40];
+        assert_eq!(find_newline(&bytes), None);
+        for at in 0..40 {
+            bytes = [b'a'; 40];
+            bytes[at] = b'\n';
+            bytes[39] = b'\n';
+            for start in 0..=at {
+                assert_eq!(find_newline(&bytes[start..]), Some(at - start));
             }
-            match result {
-                Ok(()) => self.out.commands.reverse(),
-                Err(e) => {
-                    self.diagnostics.error(e);
-                    if self.strict {
-                        self.done = true;
-                        return Some(Err(e));
-                    }
-                }
-            }
+            // Bytes that differ from `\n` by one bit or by a borrow are no match.
+            bytes[at] = b'\n' ^ 0x80;
+            assert_eq!(find_newline(&bytes[..39]), None);
+            bytes[at] = b'\x0B';
+            assert_eq!(find_newline(&bytes[..39]), None);
         }
     }
 }
