@@ -34,32 +34,18 @@ const MAX_MANTISSA_DIGITS: u32 = 19;
 pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
     let mut i = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
-    let mut mantissa: u64 = 0;
-    let mut digits: u32 = 0;
     // Integer part. Every digit (leading zeros too) is accumulated; more than
     // `MAX_MANTISSA_DIGITS` of them would overflow and send the number to the slow path.
-    while let Some(&b) = bytes.get(i) {
-        let d = b.wrapping_sub(b'0');
-        if d > 9 {
-            break;
-        }
-        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-        digits += 1;
-        i += 1;
-    }
+    let (mut mantissa, digits, n) = digit_run(bytes, i, 0);
+    i += n;
     // Fraction part: each digit scales the value down by ten.
     let mut fraction_digits: u32 = 0;
     if bytes.get(i) == Some(&b'.') {
         i += 1;
-        while let Some(&b) = bytes.get(i) {
-            let d = b.wrapping_sub(b'0');
-            if d > 9 {
-                break;
-            }
-            mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
-            fraction_digits += 1;
-            i += 1;
-        }
+        let (m, f, n) = digit_run(bytes, i, mantissa);
+        mantissa = m;
+        fraction_digits = f;
+        i += n;
     }
     let total = digits + fraction_digits;
     if total == 0 {
@@ -74,6 +60,73 @@ pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
         slow_path(&bytes[..i])?.abs()
     };
     Some((if negative { -magnitude } else { magnitude }, i))
+}
+
+/// Powers of ten 10^0 ..= 10^8 as integers (a digit run is appended to the mantissa by
+/// multiplying by 10^count).
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// Appends the ASCII digits starting at `bytes[start]` to `mantissa` (wrapping, as `m * 10 +
+/// d` per digit would); returns the new mantissa, the number of digits (saturating) and the
+/// number of bytes they take.
+///
+/// Eight bytes are looked at a time when that many remain (SWAR): the first non-digit's
+/// position is found from per-byte tests and the digits before it are combined in three
+/// multiply steps; a shorter tail goes digit by digit. Both give the same mantissa.
+#[inline(always)]
+fn digit_run(bytes: &[u8], start: usize, mut mantissa: u64) -> (u64, u32, usize) {
+    const LO: u64 = 0x0101_0101_0101_0101;
+    const HI: u64 = 0x8080_8080_8080_8080;
+    let mut i = start;
+    let mut count: u32 = 0;
+    while let Some(chunk) = bytes.get(i..i + 8) {
+        let mut word = [0u8; 8];
+        word.copy_from_slice(chunk);
+        let w = u64::from_le_bytes(word);
+        // A byte is flagged when it is ≥ 0x80, above b'9' or below b'0'. Carries and borrows
+        // only come from flagged bytes and only go upward, so the lowest flag is exact.
+        let flags = (w | w.wrapping_add(LO * 0x46) | w.wrapping_sub(LO * 0x30)) & HI;
+        let n = if flags == 0 {
+            8
+        } else {
+            flags.trailing_zeros() / 8
+        };
+        if n == 0 {
+            break;
+        }
+        // The `n` digit values, moved to the top so that leading positions hold zeros; byte
+        // 0 (the first digit) is the most significant.
+        let d = (w.wrapping_sub(LO * 0x30)) << (8 * (8 - n));
+        let d = (d.wrapping_mul(10).wrapping_add(d >> 8)) & 0x00FF_00FF_00FF_00FF;
+        let d = (d.wrapping_mul(100).wrapping_add(d >> 16)) & 0x0000_FFFF_0000_FFFF;
+        let d = (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xFFFF_FFFF;
+        mantissa = mantissa.wrapping_mul(POW10_U64[n as usize]).wrapping_add(d);
+        count = count.saturating_add(n);
+        i += n as usize;
+        if n < 8 {
+            return (mantissa, count, i - start);
+        }
+    }
+    while let Some(&b) = bytes.get(i) {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        mantissa = mantissa.wrapping_mul(10).wrapping_add(u64::from(d));
+        count = count.saturating_add(1);
+        i += 1;
+    }
+    (mantissa, count, i - start)
 }
 
 /// Correctly rounded conversion of a validated `[+-]digits[.digits]` slice by `core`.
