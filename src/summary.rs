@@ -73,6 +73,8 @@ pub struct RunSummary {
     pub dt_s: f64,
     pub dt_reason: String,
     pub samples: u64,
+    /// Samples at which a nut lay beyond a beam end and the contact was held at the end.
+    pub contact_clamped_samples: u64,
     pub wall_s: f64,
     /// Simulated seconds per wall second.
     pub realtime_factor: f64,
@@ -124,6 +126,7 @@ impl RunSummary {
             dt_s: setup.dt_s,
             dt_reason: setup.dt_reason,
             samples: outcome.samples,
+            contact_clamped_samples: outcome.contact_clamped_samples,
             wall_s: outcome.wall_s,
             realtime_factor: outcome.simulated_s / outcome.wall_s.max(1e-9),
             steps_per_s: steps_received as f64 / outcome.wall_s.max(1e-9),

@@ -269,3 +269,24 @@ fn stdin_is_read_with_a_dash() {
     assert_eq!(s["steps"]["x"].as_u64().unwrap(), 20);
     assert_eq!(s["steps"]["y"].as_u64().unwrap(), 20);
 }
+
+#[test]
+fn a_nut_ringing_past_the_beam_end_is_held_there_and_counted() {
+    // Back to X0 (the end of the central beam in the default frame): the nut overshoots the
+    // last step by M_p·Δ and would leave the beam; the run goes on, the samples are counted.
+    let dir = temp_dir("clamp");
+    let program = dir.join("home.gcode");
+    std::fs::write(&program, "G21\nG90\nG28\nG1 X0.6 F600\nG1 X0\nG4 P100\n").unwrap();
+    let out = stepflex()
+        .args(["run", program.to_str().unwrap(), "--json", "-q"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(s["contact_clamped_samples"].as_u64().unwrap() > 0);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("beyond a beam end"));
+}

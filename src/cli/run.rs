@@ -283,6 +283,12 @@ fn write_outputs(dir: &Path, result: &RunResult) -> anyhow::Result<()> {
 
 /// Lenient-mode errors and warnings are never silent: say how many and show the first ones.
 fn report_diagnostics(s: &RunSummary) {
+    if s.contact_clamped_samples > 0 {
+        eprintln!(
+            "stepflex: warning: at {} sample(s) a nut was beyond a beam end; the contact was held at the end (see frame.origin_x_mm / origin_y_mm)",
+            s.contact_clamped_samples
+        );
+    }
     let g = &s.gcode;
     if g.errors > 0 {
         eprintln!(

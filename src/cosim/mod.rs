@@ -116,6 +116,8 @@ pub struct RunOutcome {
     pub simulated_s: f64,
     pub wall_s: f64,
     pub pacing: PacingStats,
+    /// Samples whose contact point lay beyond a beam end (held at the end).
+    pub contact_clamped_samples: u64,
 }
 
 /// Messages from the plant thread to the recorder.
@@ -263,6 +265,7 @@ fn drive<S: Structure>(
                     simulated_s,
                     wall_s: 0.0,
                     pacing: stage.pacer.stats(),
+                    contact_clamped_samples: stage.contact_clamped_samples(),
                 });
             }
         }

@@ -99,6 +99,11 @@ impl<S: Structure> PlantStage<S> {
         self.steps_received
     }
 
+    /// Samples whose contact point was held at a beam end.
+    pub fn contact_clamped_samples(&self) -> u64 {
+        self.structure.clamped_samples()
+    }
+
     /// Instant of the next sample, s.
     pub fn next_sample_s(&self) -> f64 {
         self.k as f64 * self.cfg.dt_s

@@ -16,6 +16,11 @@ pub trait Structure: Send {
     /// (positions in the structure's frame: from lateral beam 1 and from the lateral beams'
     /// node 1, m).
     fn advance(&mut self, t_s: f64, x: &NutState, y: &NutState) -> anyhow::Result<Deflection>;
+
+    /// Samples at which a contact point lay beyond a beam end and was held at the end.
+    fn clamped_samples(&self) -> u64 {
+        0
+    }
 }
 
 /// An infinitely stiff mechanism: the head is where the nuts are.
@@ -32,6 +37,10 @@ impl Structure for RigidStructure {
 #[derive(Debug)]
 pub struct FlexibleStructure {
     sim: plant::Simulator,
+    /// Contact ranges: x along the central beam, y along the lateral beams, m.
+    x_max_m: f64,
+    y_max_m: f64,
+    clamped: u64,
     /// Last plant output (forces, energies), for the trace.
     pub last: plant::StepOutput,
 }
@@ -53,6 +62,9 @@ impl FlexibleStructure {
         .map_err(|e| anyhow::anyhow!("cannot build the plant: {e}"))?;
         Ok(Self {
             sim,
+            x_max_m: spec.central.length_m,
+            y_max_m: spec.lateral_1.length_m.min(spec.lateral_2.length_m),
+            clamped: 0,
             last: plant::StepOutput::default(),
         })
     }
@@ -64,11 +76,18 @@ impl Structure for FlexibleStructure {
             // The first sample is the initial state at rest.
             return Ok(Deflection::default());
         }
+        // A nut ringing past a beam end (homing to 0 with 0 at the beam end) holds the contact
+        // at the end bearing: the guide ends there. Such samples are counted and reported.
+        let x_m = x.position_m.clamp(0.0, self.x_max_m);
+        let y_m = y.position_m.clamp(0.0, self.y_max_m);
+        if x_m != x.position_m || y_m != y.position_m {
+            self.clamped += 1;
+        }
         let input = plant::LeadscrewState {
-            x_m: x.position_m,
+            x_m,
             vx_m_s: x.velocity_m_s,
             ax_m_s2: x.acceleration_m_s2,
-            y_m: y.position_m,
+            y_m,
             vy_m_s: y.velocity_m_s,
             ay_m_s2: y.acceleration_m_s2,
         };
@@ -81,5 +100,9 @@ impl Structure for FlexibleStructure {
             x_m: out.head_deformation_x_m,
             y_m: out.head_deformation_y_m,
         })
+    }
+
+    fn clamped_samples(&self) -> u64 {
+        self.clamped
     }
 }
