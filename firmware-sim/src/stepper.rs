@@ -103,11 +103,20 @@ impl Lane {
         len: 0,
     };
 
-    /// Compute the nearest ticks of the next (up to) `LANE_BATCH` crossings from `k` on.
+    /// Compute the ticks of the next (up to) `LANE_BATCH` crossings from `k` on: the nearest
+    /// tick of each, then held back to the axis's minimum intervals (contract item 3), which
+    /// within a block depend only on the same axis's previous step. Advances `k` and the
+    /// axis's last step; returns how many of the batch were held back.
     /// A batch inside one phase of the trapezoid runs a branch-free loop the compiler can
     /// vectorise; a batch across a phase change evaluates each crossing in full.
     #[inline(always)]
-    fn refill(&mut self, clock: &TickClock, distance_mm: f64) {
+    fn refill(
+        &mut self,
+        clock: &TickClock,
+        distance_mm: f64,
+        a: &mut AxisState,
+        #[cfg(debug_assertions)] check: (&PlannedBlock, f64, f64),
+    ) -> u64 {
         let n = ((self.count - self.k) as usize).min(LANE_BATCH);
         let first = self.s0 + self.k as f64 * self.ds;
         let last = self.s0 + (self.k + n as u64 - 1) as f64 * self.ds;
@@ -139,8 +148,43 @@ impl Lane {
                 *slot = nearest_tick(clock.tick_at(s));
             }
         }
+        // Hold-backs: the first step of the block may follow a step in the other direction
+        // (or be the axis's first); the rest follow a same-direction step of this block.
+        let mut held = 0u64;
+        let mut rest = &mut out[..];
+        if self.k == 0 {
+            let nearest = rest[0];
+            let t = a.earliest(nearest, self.dir);
+            held += (t != nearest) as u64;
+            #[cfg(debug_assertions)]
+            check_step(check, (self.s0, self.ds), self.k, t, t != nearest);
+            rest[0] = t;
+            a.last_tick = t;
+            a.has_stepped = true;
+            a.last_dir = self.dir;
+            rest = &mut rest[1..];
+        }
+        let gap = a.min_interval;
+        let mut prev = a.last_tick;
+        #[cfg(debug_assertions)]
+        let k0 = self.k + (n - rest.len()) as u64;
+        #[cfg(debug_assertions)]
+        let lane_s = (self.s0, self.ds);
+        #[allow(clippy::unused_enumerate_index)]
+        for (_j, slot) in rest.iter_mut().enumerate() {
+            let nearest = *slot;
+            let t = nearest.max(prev + gap);
+            held += (t != nearest) as u64;
+            #[cfg(debug_assertions)]
+            check_step(check, lane_s, k0 + _j as u64, t, t != nearest);
+            *slot = t;
+            prev = t;
+        }
+        a.last_tick = prev;
+        self.k += n as u64;
         self.pos = 0;
         self.len = n;
+        held
     }
 }
 
@@ -285,10 +329,12 @@ impl StepGenerator {
         let clock = TickClock::new(block, start_tick, self.timer_hz);
         let distance = block.distance_mm;
         let end_tick = nearest_tick(clock.end_tick);
+        #[cfg(debug_assertions)]
+        let check = (block, start_tick, self.timer_hz);
         let mut lanes = [Lane::IDLE; AXIS_COUNT];
         let mut next = [u64::MAX; AXIS_COUNT];
         for i in 0..AXIS_COUNT {
-            let a = &self.axes[i];
+            let a = &mut self.axes[i];
             let u = block.unit[i];
             let n_end = floor(block.end_mm[i] * a.inv_step + 0.5) as i64;
             let delta = n_end - a.position_steps;
@@ -310,53 +356,80 @@ impl StepGenerator {
             lane.ds = a.step_mm / u.abs();
             lane.count = delta.unsigned_abs();
             lane.dir = dir;
-            lane.refill(&clock, distance);
-            next[i] = key(a.earliest(lane.batch[0], dir), i);
+            // The block's steps are all emitted below: the axis stands at its end.
+            a.position_steps = n_end;
+            a.steps_total += lane.count;
+            self.held_back += lane.refill(
+                &clock,
+                distance,
+                a,
+                #[cfg(debug_assertions)]
+                check,
+            );
+            next[i] = key(lane.batch[0], i);
         }
-        loop {
-            // Earliest pending step over the axes (lowest index on ties): the keys pack the
-            // tick above the axis index, so a branch-free minimum picks both.
-            let best = next[0].min(next[1]).min(next[2].min(next[3]));
-            if best == u64::MAX {
-                break;
-            }
+        // The merge keys live in registers: the axis to step next is the earliest key (lowest
+        // index on ties: the keys pack the tick above the axis index, so a branch-free
+        // minimum picks both); it steps on until its next key passes the other axes'
+        // earliest, which is then the earliest key of all.
+        let [mut n0, mut n1, mut n2, mut n3] = next;
+        let mut best = n0.min(n1).min(n2.min(n3));
+        while best != u64::MAX {
             let i = (best & AXIS_KEY_MASK) as usize;
-            let tick = best >> AXIS_KEY_BITS;
+            let others = masked(n0, i == 0)
+                .min(masked(n1, i == 1))
+                .min(masked(n2, i == 2).min(masked(n3, i == 3)));
             let lane = &mut lanes[i];
-            let a = &mut self.axes[i];
-            let held = tick != lane.batch[lane.pos];
-            self.held_back += held as u64;
-            #[cfg(debug_assertions)]
-            check_step(block, start_tick, self.timer_hz, lane, tick, held);
-            a.last_tick = tick;
-            a.has_stepped = true;
-            a.last_dir = lane.dir;
-            a.position_steps += lane.dir.sign();
-            a.steps_total += 1;
-            let event = StepEvent {
-                tick: Ticks(tick),
+            let mut event = StepEvent {
+                tick: Ticks(0),
                 axis: Axis::ALL[i],
                 direction: lane.dir,
                 line: block.line,
             };
-            lane.k += 1;
-            lane.pos += 1;
-            if lane.k == lane.count {
-                next[i] = u64::MAX;
-            } else {
-                if lane.pos == lane.len {
-                    lane.refill(&clock, distance);
+            let after = loop {
+                let tick = lane.batch[lane.pos];
+                event.tick = Ticks(tick);
+                if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
+                    // Held back past the end of the block: the next block's steps on other
+                    // axes may come first.
+                    let _ = self.pending.push(Pending(event));
+                } else {
+                    self.emit(event, sink);
                 }
-                next[i] = key(a.earliest(lane.batch[lane.pos], lane.dir), i);
-            }
-            if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
-                // Held back past the end of the block: the next block's steps on other axes
-                // may come first.
-                let _ = self.pending.push(Pending(event));
-            } else {
-                self.emit(event, sink);
-            }
+                lane.pos += 1;
+                if lane.pos == lane.len {
+                    if lane.k == lane.count {
+                        break u64::MAX;
+                    }
+                    self.held_back += lane.refill(
+                        &clock,
+                        distance,
+                        &mut self.axes[i],
+                        #[cfg(debug_assertions)]
+                        check,
+                    );
+                }
+                let k = key(lane.batch[lane.pos], i);
+                if k > others {
+                    break k;
+                }
+            };
+            n0 = if i == 0 { after } else { n0 };
+            n1 = if i == 1 { after } else { n1 };
+            n2 = if i == 2 { after } else { n2 };
+            n3 = if i == 3 { after } else { n3 };
+            best = others;
         }
+    }
+}
+
+/// `u64::MAX` where `hide`, else `key`.
+#[inline(always)]
+fn masked(key: u64, hide: bool) -> u64 {
+    if hide {
+        u64::MAX
+    } else {
+        key
     }
 }
 
@@ -478,11 +551,18 @@ impl TickClock {
     }
 }
 
-/// Debug re-check of one step against the plan (contract items 2 and 3).
+/// Debug re-check of one step (crossing `k` of a lane starting at `s0`, spaced `ds`) against the plan (contract items 2
+/// and 3).
 #[cfg(debug_assertions)]
-fn check_step(block: &PlannedBlock, start_tick: f64, hz: f64, lane: &Lane, tick: u64, held: bool) {
+fn check_step(
+    (block, start_tick, hz): (&PlannedBlock, f64, f64),
+    (s0, ds): (f64, f64),
+    k: u64,
+    tick: u64,
+    held: bool,
+) {
     let profile = &block.profile;
-    let s_cross = (lane.s0 + lane.k as f64 * lane.ds).clamp(0.0, block.distance_mm);
+    let s_cross = (s0 + k as f64 * ds).clamp(0.0, block.distance_mm);
     let t_emit = (tick as f64 - start_tick) / hz;
     let half = 0.5 / hz;
     let tol = 1e-9 * (1.0 + block.distance_mm);
