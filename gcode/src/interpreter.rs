@@ -160,6 +160,27 @@ impl<'w> Params<'w> {
             .find(|w| w.letter == letter)
     }
 
+    /// `get` for several letters in one pass over the command's own words (the runs of
+    /// other codes are searched, as `get` does, only for letters the own words lack).
+    fn get_many<const N: usize>(&self, letters: [u8; N]) -> [Option<&'w Word>; N] {
+        let mut found: [Option<&'w Word>; N] = [None; N];
+        for w in self.own {
+            for (slot, &letter) in found.iter_mut().zip(letters.iter()) {
+                if w.letter == letter && slot.is_none() {
+                    *slot = Some(w);
+                }
+            }
+        }
+        if !self.extra.is_empty() {
+            for (slot, &letter) in found.iter_mut().zip(letters.iter()) {
+                if slot.is_none() {
+                    *slot = self.get(letter);
+                }
+            }
+        }
+        found
+    }
+
     fn has_any(&self, letters: &[u8]) -> bool {
         letters.iter().any(|&l| self.get(l).is_some())
     }
@@ -658,7 +679,12 @@ impl Interpreter {
 
     /// Sets the modal feed from an F word, if any.
     fn feed(&self, st: &mut State, params: &Params<'_>, ctx: &Ctx<'_>) -> Result<(), Error> {
-        if let Some(w) = params.get(b'F') {
+        self.feed_word(st, params.get(b'F'), ctx)
+    }
+
+    /// Sets the modal feed from the F word `word`, if any.
+    fn feed_word(&self, st: &mut State, word: Option<&Word>, ctx: &Ctx<'_>) -> Result<(), Error> {
+        if let Some(w) = word {
             let f = self.value(w, ctx)?;
             if f.is_nan() || f <= 0.0 {
                 return Err(ctx
@@ -682,25 +708,31 @@ impl Interpreter {
     ) -> Result<(), Error> {
         let code = head.number as u8;
         st.motion = Some(code);
-        self.feed(st, params, ctx)?;
+        let [f_word, x_word, y_word, z_word, e_word] = params.get_many(*b"FXYZE");
+        self.feed_word(st, f_word, ctx)?;
         let unit = Self::unit(st);
         let from = st.position;
         let e_relative =
             st.relative_xyz || st.e_mode.unwrap_or(self.options.default_e_mode) == EMode::Relative;
-        let axis = |letter: u8, current: f64, relative: bool| -> Result<Option<f64>, Error> {
-            Ok(self.opt(params, letter, ctx)?.map(|v| {
-                let mm = v * unit;
-                if relative {
-                    current + mm
-                } else {
-                    mm
-                }
-            }))
-        };
-        let x = axis(b'X', from.x_mm, st.relative_xyz)?;
-        let y = axis(b'Y', from.y_mm, st.relative_xyz)?;
-        let z = axis(b'Z', from.z_mm, st.relative_xyz)?;
-        let e = axis(b'E', from.e_mm, e_relative)?;
+        let axis =
+            |word: Option<&Word>, current: f64, relative: bool| -> Result<Option<f64>, Error> {
+                let value = match word {
+                    None => None,
+                    Some(w) => Some(self.value(w, ctx)?),
+                };
+                Ok(value.map(|v| {
+                    let mm = v * unit;
+                    if relative {
+                        current + mm
+                    } else {
+                        mm
+                    }
+                }))
+            };
+        let x = axis(x_word, from.x_mm, st.relative_xyz)?;
+        let y = axis(y_word, from.y_mm, st.relative_xyz)?;
+        let z = axis(z_word, from.z_mm, st.relative_xyz)?;
+        let e = axis(e_word, from.e_mm, e_relative)?;
         let is_arc = code >= 2;
         if !is_arc && x.is_none() && y.is_none() && z.is_none() && e.is_none() {
             return Ok(()); // `G1 F1500`: feed only
