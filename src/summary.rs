@@ -75,6 +75,8 @@ pub struct RunSummary {
     pub samples: u64,
     /// Samples at which a nut lay beyond a beam end and the contact was held at the end.
     pub contact_clamped_samples: u64,
+    /// X/Y nuts placed at a block's start after a G28 (homing has no travel in the simulation).
+    pub homing_jumps: u64,
     pub wall_s: f64,
     /// Simulated seconds per wall second.
     pub realtime_factor: f64,
@@ -127,6 +129,7 @@ impl RunSummary {
             dt_reason: setup.dt_reason,
             samples: outcome.samples,
             contact_clamped_samples: outcome.contact_clamped_samples,
+            homing_jumps: outcome.homing_jumps,
             wall_s: outcome.wall_s,
             realtime_factor: outcome.simulated_s / outcome.wall_s.max(1e-9),
             steps_per_s: steps_received as f64 / outcome.wall_s.max(1e-9),

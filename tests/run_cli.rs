@@ -290,3 +290,25 @@ fn a_nut_ringing_past_the_beam_end_is_held_there_and_counted() {
     assert!(s["contact_clamped_samples"].as_u64().unwrap() > 0);
     assert!(String::from_utf8_lossy(&out.stderr).contains("beyond a beam end"));
 }
+
+#[test]
+fn homing_without_travel_puts_the_nut_where_the_firmware_says() {
+    // G28 mid-program: the firmware's position becomes 0 without travel; the nuts must follow,
+    // or the stepped path would sit 30 mm away from the plan for the rest of the run.
+    let dir = temp_dir("home");
+    let program = dir.join("rehome.gcode");
+    std::fs::write(
+        &program,
+        "G21\nG90\nM83\nG28\nG1 X30 Y20 F600\nG28\nG1 X10 Y5 E0.5 F600\nG1 X20 Y5 E0.5\n",
+    )
+    .unwrap();
+    let s = run_json(&[program.to_str().unwrap(), "-q"]);
+    assert_eq!(
+        s["homing_jumps"].as_u64().unwrap(),
+        2,
+        "X and Y re-homed once"
+    );
+    let q = f(&s, "budget_mm.quantisation.max");
+    assert!(q <= 0.075 * 2f64.sqrt() + 1e-5, "stepped − planned {q} mm");
+    assert!(f(&s, "contour_error_mm.deposition.head.max") < 0.3);
+}

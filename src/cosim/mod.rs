@@ -118,6 +118,8 @@ pub struct RunOutcome {
     pub pacing: PacingStats,
     /// Samples whose contact point lay beyond a beam end (held at the end).
     pub contact_clamped_samples: u64,
+    /// Axis positions re-set to a block's start after a G28 without homing travel.
+    pub homing_jumps: u64,
 }
 
 /// Messages from the plant thread to the recorder.
@@ -266,6 +268,7 @@ fn drive<S: Structure>(
                     wall_s: 0.0,
                     pacing: stage.pacer.stats(),
                     contact_clamped_samples: stage.contact_clamped_samples(),
+                    homing_jumps: stage.homing_jumps(),
                 });
             }
         }

@@ -62,6 +62,8 @@ pub struct PlantStage<S: Structure> {
     line: u32,
     depositing: bool,
     prev_velocity_m_s: (f64, f64),
+    t_last_step_s: f64,
+    homing_jumps: u64,
     pub pacer: Pacer,
 }
 
@@ -90,6 +92,8 @@ impl<S: Structure> PlantStage<S> {
             line: 0,
             depositing: false,
             prev_velocity_m_s: (0.0, 0.0),
+            t_last_step_s: 0.0,
+            homing_jumps: 0,
             pacer,
         }
     }
@@ -139,6 +143,7 @@ impl<S: Structure> PlantStage<S> {
                 // All steps before this block's start have arrived (minus one tick of rounding).
                 let tick_s = 1.0 / self.cfg.timer_hz as f64;
                 self.run_until(block.start_s - tick_s, out)?;
+                self.resync_after_home(&block);
                 self.planned.push(*block);
             }
             MarkEvent::Dwell(dwell) => {
@@ -149,11 +154,32 @@ impl<S: Structure> PlantStage<S> {
         Ok(())
     }
 
+    /// G28 sets the firmware's position without homing travel (the simulation does not move
+    /// to the endstops): the next block then starts away from where the steps left the nut.
+    /// The nut is placed at the block's start, at rest, as homing would have left it; such
+    /// jumps are counted.
+    fn resync_after_home(&mut self, block: &firmware_sim::PlannedBlock) {
+        let t_s = block.start_s.max(self.t_last_step_s);
+        for (axis, nut) in [(0, &mut self.nut_x), (1, &mut self.nut_y)] {
+            let start_m = block.start_mm[axis] * 1e-3;
+            if (start_m - nut.commanded_m()).abs() > 0.5 * nut.params().step_length_m + 1e-9 {
+                *nut = StepperActuator::new(*nut.params(), start_m, t_s);
+                self.homing_jumps += 1;
+            }
+        }
+    }
+
+    /// Times the nuts were placed at a block's start after a G28 without travel.
+    pub fn homing_jumps(&self) -> u64 {
+        self.homing_jumps
+    }
+
     fn step(&mut self, step: &StepEvent, out: &mut impl SampleSink) -> anyhow::Result<()> {
         let t_s = step.tick.as_seconds(self.cfg.timer_hz);
         self.run_until(t_s, out)?;
         let axis = step.axis.index();
         self.steps_received[axis] += 1;
+        self.t_last_step_s = t_s;
         let positive = step.direction == Direction::Positive;
         match axis {
             0 => self.nut_x.step(t_s, positive),
