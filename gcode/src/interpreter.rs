@@ -25,7 +25,7 @@ use crate::codes;
 use crate::command::*;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
 use crate::options::{EMode, Options, Strictness};
-use crate::tokenizer::{tokenize, Extended, Word, Words};
+use crate::tokenizer::{tokenize_into, Extended, Tokens, Word, Words};
 
 /// Most commands one line may produce.
 pub const MAX_COMMANDS_PER_LINE: usize = 8;
@@ -335,7 +335,8 @@ impl Interpreter {
                 .value(bytes.len() as f64)
                 .limit(self.options.max_line_bytes as f64));
         }
-        let tokens = tokenize(bytes, words).map_err(|t| {
+        let mut tokens = Tokens::default();
+        tokenize_into(bytes, words, &mut tokens).map_err(|t| {
             let mut e = ctx.err(t.column, t.code);
             e.letter = t.letter;
             e.value = t.found.map(f64::from);

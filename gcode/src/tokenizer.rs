@@ -120,15 +120,26 @@ fn is_space(b: u8) -> bool {
 /// Tokenizes one line (without its line end; a trailing `\r` is tolerated); `words` is
 /// cleared and receives the line's words.
 pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, TokenError> {
-    words.clear();
     let mut tokens = Tokens::default();
+    tokenize_into(bytes, words, &mut tokens)?;
+    Ok(tokens)
+}
+
+/// [`tokenize`] into a caller's `tokens` (which must be `Tokens::default()`), so that the
+/// interpreter's hot path does not move the result around.
+pub(crate) fn tokenize_into<'a>(
+    bytes: &'a [u8],
+    words: &mut Words,
+    tokens: &mut Tokens<'a>,
+) -> Result<(), TokenError> {
+    words.clear();
     let mut i = 0;
     while i < bytes.len() && is_space(bytes[i]) {
         i += 1;
     }
     if bytes.get(i) == Some(&b'%') {
         tokens.program_marker = true;
-        return Ok(tokens);
+        return Ok(());
     }
     let mut first_word = true;
     let len = bytes.len();
@@ -138,7 +149,7 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
         if b.is_ascii_alphabetic() {
             let next = if i + 1 < len { bytes[i + 1] } else { b' ' };
             if first_word && (next.is_ascii_alphabetic() || next == b'_') {
-                i = extended(bytes, i, &mut tokens);
+                i = extended(bytes, i, tokens);
                 continue;
             }
             let letter = b.to_ascii_uppercase();
@@ -174,7 +185,11 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
                 })
                 .map_err(|_| TokenError::new(ErrorCode::TooManyWords, i, Some(letter)))?;
             if letter == b'M' && value.is_some_and(takes_text) {
-                i = text(bytes, i, &mut tokens)?;
+                i = text(bytes, i, tokens)?;
+            }
+            // The usual single space before the next word, without the dispatch below.
+            if bytes.get(i) == Some(&b' ') {
+                i += 1;
             }
             continue;
         }
@@ -192,7 +207,7 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
                 }
             },
             b'*' => {
-                check_checksum(bytes, i, &mut tokens)?;
+                check_checksum(bytes, i, tokens)?;
                 // Anything after the checksum but a comment is ignored, as firmware does.
                 if let Some(semi) = bytes[i..].iter().position(|&c| c == b';') {
                     tokens.comment = Some(&bytes[i + semi + 1..]);
@@ -206,7 +221,7 @@ pub fn tokenize<'a>(bytes: &'a [u8], words: &mut Words) -> Result<Tokens<'a>, To
             _ => return Err(TokenError::new(ErrorCode::UnknownWordLetter, i, Some(b))),
         }
     }
-    Ok(tokens)
+    Ok(())
 }
 
 /// Verifies the `*` checksum at `star`: the XOR of every byte before it.
