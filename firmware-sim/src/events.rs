@@ -126,6 +126,18 @@ pub struct DwellEvent {
 pub trait EventSink {
     /// One STEP rising edge.
     fn step(&mut self, event: StepEvent);
+    /// A run of steps of one axis, direction and block, at `ticks` (non-decreasing), with no
+    /// other event in between: `template` with each tick in turn. The step generator delivers
+    /// steps this way; the default hands each to [`EventSink::step`].
+    #[inline(always)]
+    fn step_run(&mut self, template: StepEvent, ticks: &[u64]) {
+        for &tick in ticks {
+            self.step(StepEvent {
+                tick: Ticks(tick),
+                ..template
+            });
+        }
+    }
     /// A block about to be executed (before its steps).
     fn block(&mut self, _block: &PlannedBlock) {}
     /// A dwell.
@@ -136,6 +148,10 @@ impl<S: EventSink + ?Sized> EventSink for &mut S {
     #[inline(always)]
     fn step(&mut self, event: StepEvent) {
         (**self).step(event)
+    }
+    #[inline(always)]
+    fn step_run(&mut self, template: StepEvent, ticks: &[u64]) {
+        (**self).step_run(template, ticks)
     }
     #[inline(always)]
     fn block(&mut self, block: &PlannedBlock) {

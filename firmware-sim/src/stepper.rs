@@ -312,6 +312,40 @@ impl StepGenerator {
         sink.step(event);
     }
 
+    /// Emit a run of steps of one lane (`template` at each of `ticks`, non-decreasing): at
+    /// once when nothing is held back and the run ends within its block, else step by step
+    /// (held past the block's `end_tick`, or after held-back steps due no later).
+    #[inline(always)]
+    fn emit_run<S: EventSink>(
+        &mut self,
+        template: StepEvent,
+        ticks: &[u64],
+        end_tick: u64,
+        sink: &mut S,
+    ) {
+        let last = ticks[ticks.len() - 1];
+        if self.pending.is_empty() && last <= end_tick {
+            debug_assert!(ticks[0] >= self.last_emitted, "step events out of order");
+            debug_assert!(ticks.windows(2).all(|w| w[0] <= w[1]), "run out of order");
+            self.last_emitted = last;
+            sink.step_run(template, ticks);
+            return;
+        }
+        for &tick in ticks {
+            let event = StepEvent {
+                tick: Ticks(tick),
+                ..template
+            };
+            if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
+                // Held back past the end of the block: the next block's steps on other axes
+                // may come first.
+                let _ = self.pending.push(Pending(event));
+            } else {
+                self.emit(event, sink);
+            }
+        }
+    }
+
     /// Emit the steps still held back (end of a motion sequence: before a dwell, a homing,
     /// the end of the program).
     pub fn drain<S: EventSink>(&mut self, sink: &mut S) {
@@ -380,36 +414,35 @@ impl StepGenerator {
                 .min(masked(n1, i == 1))
                 .min(masked(n2, i == 2).min(masked(n3, i == 3)));
             let lane = &mut lanes[i];
-            let mut event = StepEvent {
+            let event = StepEvent {
                 tick: Ticks(0),
                 axis: Axis::ALL[i],
                 direction: lane.dir,
                 line: block.line,
             };
             let after = loop {
-                let tick = lane.batch[lane.pos];
-                event.tick = Ticks(tick);
-                if tick > end_tick && self.pending.len() < PENDING_CAPACITY {
-                    // Held back past the end of the block: the next block's steps on other
-                    // axes may come first.
-                    let _ = self.pending.push(Pending(event));
-                } else {
-                    self.emit(event, sink);
+                // The run: this batch's steps up to the first that passes the others.
+                let start = lane.pos;
+                let mut end = start + 1;
+                while end < lane.len && key(lane.batch[end], i) < others {
+                    end += 1;
                 }
-                lane.pos += 1;
-                if lane.pos == lane.len {
-                    if lane.k == lane.count {
-                        break u64::MAX;
-                    }
-                    self.held_back += lane.refill(
-                        &clock,
-                        distance,
-                        &mut self.axes[i],
-                        #[cfg(debug_assertions)]
-                        check,
-                    );
+                self.emit_run(event, &lane.batch[start..end], end_tick, sink);
+                lane.pos = end;
+                if end < lane.len {
+                    break key(lane.batch[end], i);
                 }
-                let k = key(lane.batch[lane.pos], i);
+                if lane.k == lane.count {
+                    break u64::MAX;
+                }
+                self.held_back += lane.refill(
+                    &clock,
+                    distance,
+                    &mut self.axes[i],
+                    #[cfg(debug_assertions)]
+                    check,
+                );
+                let k = key(lane.batch[0], i);
                 if k > others {
                     break k;
                 }
