@@ -14,7 +14,9 @@ use std::{
 
 use anyhow::Context;
 use clap::{Args, ValueEnum};
-use firmware_sim::{EventSink, Firmware, MachineConfig, RunStats, StepEvent, TravelLimitPolicy};
+use firmware_sim::{
+    EventSink, Firmware, MachineConfig, RunStats, StepEvent, Ticks, TravelLimitPolicy,
+};
 
 #[derive(Debug, Args)]
 pub struct StepsArgs {
@@ -263,6 +265,20 @@ impl EventSink for CsvSink {
         row.push(b'\n');
         if let Err(e) = w.write_all(row) {
             self.error = Some(e);
+        }
+    }
+
+    #[inline]
+    fn step_run(&mut self, template: StepEvent, ticks: &[u64]) {
+        // Without a CSV there is nothing to do per step (the firmware counts).
+        if self.writer.is_none() {
+            return;
+        }
+        for &tick in ticks {
+            self.step(StepEvent {
+                tick: Ticks(tick),
+                ..template
+            });
         }
     }
 }
