@@ -32,6 +32,99 @@ const MAX_MANTISSA_DIGITS: u32 = 19;
 /// with a number (no digit before or after the optional point: `-`, `.`, `+.`).
 #[inline]
 pub fn parse_decimal(bytes: &[u8]) -> Option<(f64, usize)> {
+    parse_decimal_at(bytes, 0)
+}
+
+const LO: u64 = 0x0101_0101_0101_0101;
+const HI: u64 = 0x8080_8080_8080_8080;
+
+/// High bit set in each byte of `w` that is not an ASCII digit (≥ 0x80, above b'9' or below
+/// b'0'). Carries and borrows come only from flagged bytes and go only upward, so the lowest
+/// flag is exact (higher ones may not be).
+#[inline(always)]
+fn non_digits(w: u64) -> u64 {
+    (w | w.wrapping_add(LO * 0x46) | w.wrapping_sub(LO * 0x30)) & HI
+}
+
+/// The value of the first `n` (1 ..= 8) bytes of `w`, all ASCII digits, first byte most
+/// significant.
+#[inline(always)]
+fn swar_value(w: u64, n: u32) -> u64 {
+    // The digit values moved to the top, so that the leading positions hold zeros.
+    let d = (w.wrapping_sub(LO * 0x30)) << (8 * (8 - n));
+    let d = (d.wrapping_mul(10).wrapping_add(d >> 8)) & 0x00FF_00FF_00FF_00FF;
+    let d = (d.wrapping_mul(100).wrapping_add(d >> 16)) & 0x0000_FFFF_0000_FFFF;
+    (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xFFFF_FFFF
+}
+
+/// The eight bytes of `line` from `at` as a little-endian word, zeros past the end of the
+/// line; `None` when the line is shorter than eight bytes.
+#[inline(always)]
+fn load8(line: &[u8], at: usize) -> Option<u64> {
+    let mut word = [0u8; 8];
+    if let Some(chunk) = line.get(at..at + 8) {
+        word.copy_from_slice(chunk);
+        return Some(u64::from_le_bytes(word));
+    }
+    let tail = line.get(line.len().checked_sub(8)?..)?;
+    word.copy_from_slice(tail);
+    let missing = at + 8 - line.len(); // 1 ..= 8 when `at <= len`
+    if missing >= 8 {
+        return Some(0);
+    }
+    Some(u64::from_le_bytes(word) >> (8 * missing))
+}
+
+/// [`parse_decimal`] of `line[start..]`; the whole line is passed so that a number near its
+/// end can still be read with whole-word loads.
+///
+/// Fast path: a number of at most seven digits in total (`132.919`, `-0.3677`, `1`) with its
+/// end inside one eight-byte load is read without a loop: the point is squeezed out of the
+/// word and the digits converted at once. The mantissa, digit counts and the final division
+/// are exactly those of the general path, so the result is the same.
+#[inline]
+pub(crate) fn parse_decimal_at(line: &[u8], start: usize) -> Option<(f64, usize)> {
+    let bytes = line.get(start..)?;
+    let negative = bytes.first() == Some(&b'-');
+    let sign = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
+    if let Some(w) = load8(line, start + sign) {
+        let flags = non_digits(w);
+        let p1 = flags.trailing_zeros() / 8; // 8 when all eight are digits
+        if p1 < 8 {
+            let stop = (w >> (8 * p1)) as u8;
+            if stop != b'.' {
+                if p1 == 0 {
+                    return None;
+                }
+                let magnitude = swar_value(w, p1) as f64;
+                let value = if negative { -magnitude } else { magnitude };
+                return Some((value, sign + p1 as usize));
+            }
+            if p1 < 7 {
+                // Bytes after the point; the zeros shifted in at the top are flagged.
+                let rest = w >> (8 * (p1 + 1));
+                let q = non_digits(rest).trailing_zeros() / 8;
+                // The fraction's end must be a byte of the load, not a shifted-in zero.
+                if q < 7 - p1 {
+                    let total = p1 + q;
+                    if total == 0 {
+                        return None;
+                    }
+                    let low = (1u64 << (8 * p1)) - 1;
+                    let squeezed = (w & low) | ((w >> 8) & !low);
+                    let mantissa = swar_value(squeezed, total);
+                    let magnitude = mantissa as f64 / POW10[q as usize];
+                    let value = if negative { -magnitude } else { magnitude };
+                    return Some((value, sign + (p1 + 1 + q) as usize));
+                }
+            }
+        }
+    }
+    parse_general(bytes)
+}
+
+/// The digit-run parser behind [`parse_decimal_at`] for every number its fast path leaves.
+fn parse_general(bytes: &[u8]) -> Option<(f64, usize)> {
     let negative = bytes.first() == Some(&b'-');
     let mut i = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
     // Integer part. Every digit (leading zeros too) is accumulated; more than
@@ -85,8 +178,6 @@ const POW10_U64: [u64; 9] = [
 /// multiply steps; a shorter tail goes digit by digit. Both give the same mantissa.
 #[inline(always)]
 fn digit_run(bytes: &[u8], start: usize, mut mantissa: u64) -> (u64, u32, usize) {
-    const LO: u64 = 0x0101_0101_0101_0101;
-    const HI: u64 = 0x8080_8080_8080_8080;
     let mut i = start;
     let mut count: u32 = 0;
     while let Some(chunk) = bytes.get(i..i + 8) {
@@ -161,6 +252,46 @@ mod tests {
         assert!(z.is_sign_negative());
         assert_eq!(parse("1.2.3"), Some((1.2, 3)));
         assert_eq!(parse("5E3"), Some((5.0, 1)));
+    }
+
+    #[test]
+    fn fast_path_agrees_with_the_general_path() {
+        // Every string over a small alphabet up to six bytes, alone and inside lines with
+        // text before and after it (so that loads near the line's end are covered).
+        let alphabet = b"0159.-+X ";
+        let mut texts: Vec<Vec<u8>> = vec![Vec::new()];
+        let mut frontier: Vec<Vec<u8>> = vec![Vec::new()];
+        for _ in 0..6 {
+            let mut next = Vec::new();
+            for t in &frontier {
+                for &c in alphabet {
+                    let mut u = t.clone();
+                    u.push(c);
+                    next.push(u);
+                }
+            }
+            texts.extend(next.iter().cloned());
+            frontier = next;
+        }
+        for extra in ["1234567", "0.000001", "12.345678", "99999999", "1234567.8"] {
+            texts.push(extra.as_bytes().to_vec());
+        }
+        for t in &texts {
+            for (before, after) in [("", ""), ("G1 X", ""), ("G1 X", " Y2"), ("ABCDEFGHI", "7")] {
+                let mut line = before.as_bytes().to_vec();
+                line.extend_from_slice(t);
+                line.extend_from_slice(after.as_bytes());
+                let start = before.len();
+                let fast = parse_decimal_at(&line, start);
+                let general = parse_general(&line[start..]);
+                assert_eq!(
+                    fast.map(|(v, n)| (v.to_bits(), n)),
+                    general.map(|(v, n)| (v.to_bits(), n)),
+                    "{:?} at {start}",
+                    core::str::from_utf8(&line)
+                );
+            }
+        }
     }
 
     #[test]

@@ -15,7 +15,7 @@
 //!   `M1002 judge_flag ...`): everything after the code up to `;` is kept as raw text.
 
 use crate::diagnostic::ErrorCode;
-use crate::number::parse_decimal;
+use crate::number::parse_decimal_at;
 
 /// Most words one line may hold (a G1 has at most ~8; Bambu's longest M-codes 9).
 pub const MAX_WORDS: usize = 32;
@@ -162,7 +162,7 @@ pub(crate) fn tokenize_into<'a>(
             }
             let value = match bytes.get(j) {
                 Some(&c) if c.is_ascii_digit() || matches!(c, b'.' | b'-' | b'+') => {
-                    let (v, n) = parse_decimal(&bytes[j..])
+                    let (v, n) = parse_decimal_at(bytes, j)
                         .ok_or_else(|| TokenError::new(ErrorCode::BadNumber, i, Some(letter)))?;
                     i = j + n;
                     Some(v)
