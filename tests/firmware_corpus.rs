@@ -7,33 +7,13 @@
 //! The corpus is `$STEPFLEX_CORPUS` (a missing folder is then a failure), else
 //! `../shared/gcode` next to the workspace (skipped with a message when absent).
 
-use std::{
-    fs::File,
-    io::BufReader,
-    path::{Path, PathBuf},
-};
+use std::{fs::File, io::BufReader, path::PathBuf};
+
+mod common;
+use common::corpus_dir;
 
 use firmware_sim::{EventSink, PlannedBlock, StepEvent, TravelLimitPolicy};
 use stepflex::cli::steps::{machine_config, run_firmware, SinkStatus};
-
-fn corpus_dir() -> Option<PathBuf> {
-    if let Ok(dir) = std::env::var("STEPFLEX_CORPUS") {
-        let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "STEPFLEX_CORPUS={} is not a folder",
-            dir.display()
-        );
-        return Some(dir);
-    }
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gcode");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("corpus not found at {}: skipped", dir.display());
-        None
-    }
-}
 
 /// "1h 32m 43s", "4m 48s", "1 hour 31 minutes", "2d 3h" → seconds.
 fn parse_duration(text: &str) -> Option<f64> {

@@ -1,7 +1,8 @@
 //! `stepflex inspect`: text and JSON reports, exit codes, stdin, strict mode, the corpus.
 
+mod common;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
 fn stepflex(args: &[&str]) -> Output {
@@ -149,23 +150,11 @@ fn warnings_are_listed_with_their_lines() {
     assert_eq!(v["warning_examples"][0]["code"], "unknown_code");
 }
 
-fn corpus() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("STEPFLEX_CORPUS") {
-        let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "STEPFLEX_CORPUS={} is not a folder",
-            dir.display()
-        );
-        return Some(dir);
-    }
-    let fallback = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gcode");
-    fallback.is_dir().then_some(fallback)
-}
-
 #[test]
 fn corpus_file_report_matches_its_header() {
-    let Some(dir) = corpus() else { return };
+    let Some(dir) = common::corpus_dir() else {
+        return;
+    };
     let path = dir.join("cura-5.9.1-marlin.gcode");
     let v = json_of(&stepflex(&["inspect", path.to_str().unwrap(), "--json"]));
     assert_eq!(v["lines"], 44755);

@@ -1,17 +1,8 @@
 //! End-to-end tests of `stepflex run` (issue 5): the full pipeline on the default machine.
 
+mod common;
+use common::{example, stepflex};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn stepflex() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stepflex"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/gcode")
-        .join(name)
-}
 
 fn temp_dir(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("stepflex-test-{tag}-{}", std::process::id()));

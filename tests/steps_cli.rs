@@ -1,21 +1,9 @@
 //! `stepflex steps` end to end on the example programs, checked against hand calculations,
 //! plus the CSV output and the error path (soft limit → exit 2 naming file and line).
 
-use std::{
-    f64::consts::PI,
-    path::{Path, PathBuf},
-    process::Command,
-};
-
-fn stepflex() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_stepflex"))
-}
-
-fn example(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("examples/gcode")
-        .join(name)
-}
+mod common;
+use common::{example, stepflex};
+use std::{f64::consts::PI, path::PathBuf};
 
 fn temp_path(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("stepflex-steps-{}-{name}", std::process::id()))

@@ -1,0 +1,38 @@
+//! Helpers shared by the root package's end-to-end tests.
+#![allow(dead_code)] // each test crate uses a different subset
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// The `stepflex` binary under test.
+pub fn stepflex() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_stepflex"))
+}
+
+/// A program of `examples/gcode/`.
+pub fn example(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("examples/gcode")
+        .join(name)
+}
+
+/// The real-slicer corpus: `$STEPFLEX_CORPUS` (a missing folder is then a failure), else
+/// `../shared/gcode` beside the workspace, else `None` (the caller skips, saying so).
+pub fn corpus_dir() -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os("STEPFLEX_CORPUS") {
+        let dir = PathBuf::from(dir);
+        assert!(
+            dir.is_dir(),
+            "STEPFLEX_CORPUS={} is not a folder",
+            dir.display()
+        );
+        return Some(dir);
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gcode");
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!("corpus not found at {}: skipped", dir.display());
+        None
+    }
+}
