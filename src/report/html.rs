@@ -154,8 +154,75 @@ fn figure(out: &mut String, id: &str, svg: &str, caption: &str) {
     );
 }
 
+/// The run's own facts (machine, print time, steps, speed) from the caller's summary sections,
+/// as a key/value table; keys the caller did not provide are left out.
+fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value>) {
+    const KEYS: [(&str, &str); 15] = [
+        ("machine", "machine"),
+        ("nut_model", "nuts"),
+        ("structure", "structure"),
+        ("elements_per_beam", "elements per beam"),
+        ("moves", "moves"),
+        ("blocks", "blocks"),
+        ("clamped_blocks", "clamped blocks"),
+        ("print_time_s", "print time (s)"),
+        ("steps", "steps"),
+        ("steps_sent", "steps sent"),
+        ("steps_received", "steps received"),
+        ("dt_s", "plant time step (s)"),
+        ("wall_s", "wall time (s)"),
+        ("realtime_factor", "real-time factor"),
+        ("gcode", "G-code"),
+    ];
+    let rows: Vec<(&str, String)> = KEYS
+        .iter()
+        .filter_map(|(key, label)| {
+            let v = extra.get(*key)?;
+            let text = match (*key, v) {
+                ("steps", serde_json::Value::Object(m)) => ["x", "y", "z", "e"]
+                    .iter()
+                    .map(|a| format!("{a} {}", m.get(*a).map_or(String::new(), |n| n.to_string())))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                ("gcode", serde_json::Value::Object(m)) => format!(
+                    "{} lines, {} errors, {} warnings",
+                    m.get("lines").map_or(String::new(), |n| n.to_string()),
+                    m.get("errors").map_or(String::new(), |n| n.to_string()),
+                    m.get("warnings").map_or(String::new(), |n| n.to_string())
+                ),
+                (_, serde_json::Value::String(t)) => t.clone(),
+                (_, serde_json::Value::Number(n)) => match n.as_f64() {
+                    Some(f) if n.is_f64() && f != 0.0 && f.abs() < 0.01 => format!("{f:.4e}"),
+                    Some(f) if n.is_f64() => format!("{f:.4}"),
+                    _ => n.to_string(),
+                },
+                (_, other) => other.to_string(),
+            };
+            Some((*label, text))
+        })
+        .collect();
+    if rows.is_empty() {
+        return;
+    }
+    out.push_str("<h2>Run</h2><table>");
+    for (label, text) in rows {
+        let _ = write!(
+            out,
+            "<tr><th>{}</th><td>{}</td></tr>",
+            escape(label),
+            escape(&text)
+        );
+    }
+    out.push_str("</table>");
+}
+
 /// The page.
-pub fn render(title: &str, s: &ComparisonSummary, plots: &RenderedPlots) -> String {
+pub fn render(
+    title: &str,
+    s: &ComparisonSummary,
+    plots: &RenderedPlots,
+    extra: &serde_json::Map<String, serde_json::Value>,
+) -> String {
     let mut o = String::new();
     let _ = write!(
         o,
@@ -180,6 +247,7 @@ pub fn render(title: &str, s: &ComparisonSummary, plots: &RenderedPlots) -> Stri
         num(s.t_last_s),
         100.0 * s.method.quantile_relative_resolution
     );
+    run_table(&mut o, extra);
     o.push_str("<h2>Contour error by stage (mm)</h2>");
     contour_table(&mut o, s);
     o.push_str("<h2>Error budget, deposition (mm)</h2>");

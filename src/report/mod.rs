@@ -143,7 +143,7 @@ pub fn render_all(
     };
     Ok(RenderedReport {
         summary_json: summary_json(summary, &extra)?,
-        html: html::render(&opts.title, summary, &plots),
+        html: html::render(&opts.title, summary, &plots, &opts.extra),
         plots,
     })
 }
