@@ -56,23 +56,6 @@ struct AxisState {
     steps_total: u64,
 }
 
-impl AxisState {
-    /// `nearest` or later: the minimum interval after this axis's previous step (longer after
-    /// a direction change).
-    #[inline(always)]
-    fn earliest(&self, nearest: u64, dir: Direction) -> u64 {
-        if !self.has_stepped {
-            return nearest;
-        }
-        let gap = if dir == self.last_dir {
-            self.min_interval
-        } else {
-            self.reversal_interval
-        };
-        nearest.max(self.last_tick + gap)
-    }
-}
-
 /// One axis's schedule inside the current block.
 #[derive(Debug, Clone, Copy)]
 struct Lane {
@@ -121,6 +104,30 @@ impl Lane {
         let first = self.s0 + self.k as f64 * self.ds;
         let last = self.s0 + (self.k + n as u64 - 1) as f64 * self.ds;
         let (s0, ds) = (first, self.ds);
+        // Hold-backs: each step is no earlier than `floor`, the previous step of this axis
+        // plus its minimum interval. The block's first step may follow a step in the other
+        // direction (or be the axis's first); the rest follow a same-direction step.
+        let gap = a.min_interval;
+        let mut floor = if self.k > 0 {
+            a.last_tick + gap
+        } else if !a.has_stepped {
+            0
+        } else if self.dir == a.last_dir {
+            a.last_tick + gap
+        } else {
+            a.last_tick + a.reversal_interval
+        };
+        let mut held = 0u64;
+        #[cfg(debug_assertions)]
+        let (lane_s, k0) = ((self.s0, self.ds), self.k);
+        let mut hold = |_j: usize, nearest: u64| -> u64 {
+            let t = nearest.max(floor);
+            held += (t != nearest) as u64;
+            floor = t + gap;
+            #[cfg(debug_assertions)]
+            check_step(check, lane_s, k0 + _j as u64, t, t != nearest);
+            t
+        };
         let out = &mut self.batch[..n];
         let phase_first = clock.phase(first.clamp(0.0, distance_mm));
         let phase_last = clock.phase(last.clamp(0.0, distance_mm));
@@ -128,59 +135,29 @@ impl Lane {
             match phase_first {
                 Phase::Accel => {
                     for (j, slot) in out.iter_mut().enumerate() {
-                        *slot = nearest_tick(clock.accel_tick(s0 + j as f64 * ds));
+                        *slot = hold(j, nearest_tick(clock.accel_tick(s0 + j as f64 * ds)));
                     }
                 }
                 Phase::Cruise => {
                     for (j, slot) in out.iter_mut().enumerate() {
-                        *slot = nearest_tick(clock.cruise_tick(s0 + j as f64 * ds));
+                        *slot = hold(j, nearest_tick(clock.cruise_tick(s0 + j as f64 * ds)));
                     }
                 }
                 Phase::Decel => {
                     for (j, slot) in out.iter_mut().enumerate() {
-                        *slot = nearest_tick(clock.decel_tick(s0 + j as f64 * ds));
+                        *slot = hold(j, nearest_tick(clock.decel_tick(s0 + j as f64 * ds)));
                     }
                 }
             }
         } else {
             for (j, slot) in out.iter_mut().enumerate() {
                 let s = (s0 + j as f64 * ds).clamp(0.0, distance_mm);
-                *slot = nearest_tick(clock.tick_at(s));
+                *slot = hold(j, nearest_tick(clock.tick_at(s)));
             }
         }
-        // Hold-backs: the first step of the block may follow a step in the other direction
-        // (or be the axis's first); the rest follow a same-direction step of this block.
-        let mut held = 0u64;
-        let mut rest = &mut out[..];
-        if self.k == 0 {
-            let nearest = rest[0];
-            let t = a.earliest(nearest, self.dir);
-            held += (t != nearest) as u64;
-            #[cfg(debug_assertions)]
-            check_step(check, (self.s0, self.ds), self.k, t, t != nearest);
-            rest[0] = t;
-            a.last_tick = t;
-            a.has_stepped = true;
-            a.last_dir = self.dir;
-            rest = &mut rest[1..];
-        }
-        let gap = a.min_interval;
-        let mut prev = a.last_tick;
-        #[cfg(debug_assertions)]
-        let k0 = self.k + (n - rest.len()) as u64;
-        #[cfg(debug_assertions)]
-        let lane_s = (self.s0, self.ds);
-        #[allow(clippy::unused_enumerate_index)]
-        for (_j, slot) in rest.iter_mut().enumerate() {
-            let nearest = *slot;
-            let t = nearest.max(prev + gap);
-            held += (t != nearest) as u64;
-            #[cfg(debug_assertions)]
-            check_step(check, lane_s, k0 + _j as u64, t, t != nearest);
-            *slot = t;
-            prev = t;
-        }
-        a.last_tick = prev;
+        a.last_tick = out[n - 1];
+        a.has_stepped = true;
+        a.last_dir = self.dir;
         self.k += n as u64;
         self.pos = 0;
         self.len = n;
