@@ -399,11 +399,17 @@ impl StepGenerator {
             };
             let after = loop {
                 // The run: this batch's steps up to the first that passes the others.
+                // `key(t, i) < others` is `t < limit` (the tick of `others`, plus one when
+                // its axis index is above `i`, which wins the tie).
+                let limit =
+                    (others >> AXIS_KEY_BITS) + u64::from((i as u64) < (others & AXIS_KEY_MASK));
                 let start = lane.pos;
-                let mut end = start + 1;
-                while end < lane.len && key(lane.batch[end], i) < others {
-                    end += 1;
-                }
+                let end = start
+                    + 1
+                    + lane.batch[start + 1..lane.len]
+                        .iter()
+                        .take_while(|&&t| t < limit)
+                        .count();
                 self.emit_run(event, &lane.batch[start..end], end_tick, sink);
                 lane.pos = end;
                 if end < lane.len {
