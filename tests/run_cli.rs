@@ -1,30 +1,8 @@
 //! End-to-end tests of `stepflex run` (issue 5): the full pipeline on the default machine.
 
 mod common;
-use common::{example, stepflex};
+use common::{example, run_json, stepflex, temp_dir};
 use std::path::{Path, PathBuf};
-
-fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("stepflex-test-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn run_json(args: &[&str]) -> serde_json::Value {
-    let out = stepflex()
-        .arg("run")
-        .args(args)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "stepflex run {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).expect("--json prints one JSON object")
-}
 
 fn f(v: &serde_json::Value, path: &str) -> f64 {
     let mut node = v;

@@ -6,6 +6,9 @@
 //! `plant::Simulator` directly. The co-simulation (threads, batches, horizons) must give the
 //! same structural deviation, so that the budget's structure share is the plant-only result.
 
+mod common;
+use common::{example, run_json};
+
 use std::io::BufReader;
 use std::path::Path;
 
@@ -94,17 +97,8 @@ fn structural_deviation_reference_mm(program: &Path, dt_s: f64, ideal: bool) -> 
 
 #[test]
 fn ideal_cosimulation_matches_the_plant_alone_within_1_percent() {
-    let program = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/gcode/circle.gcode");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stepflex"))
-        .args(["run", program.to_str().unwrap(), "--ideal", "--json", "-q"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let program = example("circle.gcode");
+    let s = run_json(&[program.to_str().unwrap(), "--ideal", "-q"]);
     let dt_s = s["dt_s"].as_f64().unwrap();
     let cosim_mm = s["budget_mm"]["structure"]["max"].as_f64().unwrap();
     let reference_mm = structural_deviation_reference_mm(&program, dt_s, true);
@@ -121,17 +115,8 @@ fn ideal_cosimulation_matches_the_plant_alone_within_1_percent() {
 
 #[test]
 fn rectangle_budget_is_quantisation_and_corners_and_its_structure_share_is_the_plant_alone() {
-    let program = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/gcode/rectangle.gcode");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_stepflex"))
-        .args(["run", program.to_str().unwrap(), "--json", "-q"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let program = example("rectangle.gcode");
+    let s = run_json(&[program.to_str().unwrap(), "-q"]);
     let b = &s["budget_mm"];
     let term = |name: &str, stat: &str| b[name][stat].as_f64().unwrap();
     // Straight lines on a constant-speed firmware: the plan is the commanded path exactly.
