@@ -59,7 +59,8 @@ pub struct SweepRunArgs {
     /// Run only shard I of N (1-based, interleaved: case k goes to shard k mod N + 1).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Heat map of two parameter columns, `X,Y` (e.g. `speed_mm_s,beams.diameter_mm`).
+    /// Heat map of two parameter columns, `X,Y` (e.g. `speed_mm_s,beams.diameter_mm`); by
+    /// default the first two swept parameters of an unsharded sweep.
     #[arg(long, value_name = "X,Y")]
     pub heatmap: Option<String>,
     /// Metric of the heat map.
@@ -133,6 +134,22 @@ fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
             machine::load(&spec.machine, &[format!("{}={v}", p.key)])?;
         }
     }
+    // Without --heatmap, an unsharded sweep over two or more parameters maps the first two.
+    let heat = heat.or_else(|| {
+        if args.shard.is_some() {
+            return None;
+        }
+        let mut swept: Vec<String> = spec
+            .parameters
+            .iter()
+            .filter(|p| p.values.len() > 1)
+            .map(|p| p.key.clone())
+            .collect();
+        if spec.speeds_mm_s.len() > 1 {
+            swept.push("speed_mm_s".to_string());
+        }
+        (swept.len() >= 2).then(|| (swept[0].clone(), swept[1].clone()))
+    });
     let cases = match args.shard.as_deref().map(Shard::parse).transpose()? {
         Some(shard) => shard.select(&all),
         None => all.clone(),
