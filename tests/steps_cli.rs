@@ -10,18 +10,7 @@ fn temp_path(name: &str) -> PathBuf {
 }
 
 fn json_summary(args: &[&str]) -> serde_json::Value {
-    let out = stepflex()
-        .arg("steps")
-        .args(args)
-        .arg("--json")
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    common::json_of("steps", args)
 }
 
 fn steps_of(v: &serde_json::Value) -> [u64; 4] {

@@ -45,18 +45,23 @@ pub fn temp_dir(tag: &str) -> PathBuf {
     dir
 }
 
-/// `stepflex run ARGS --json`, which must succeed; the summary document.
-pub fn run_json(args: &[&str]) -> serde_json::Value {
+/// `stepflex SUBCOMMAND ARGS --json`, which must succeed; the JSON document it prints.
+pub fn json_of(subcommand: &str, args: &[&str]) -> serde_json::Value {
     let out = stepflex()
-        .arg("run")
+        .arg(subcommand)
         .args(args)
         .arg("--json")
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "stepflex run {args:?} failed: {}",
+        "stepflex {subcommand} {args:?} failed: {}",
         String::from_utf8_lossy(&out.stderr)
     );
     serde_json::from_slice(&out.stdout).expect("--json prints one JSON object")
+}
+
+/// `stepflex run ARGS --json`, which must succeed; the summary document.
+pub fn run_json(args: &[&str]) -> serde_json::Value {
+    json_of("run", args)
 }
