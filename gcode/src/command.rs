@@ -10,11 +10,7 @@
 
 use heapless::String;
 
-/// Maximum length kept of a slicer feature name (`;TYPE:Outer wall`); longer names are truncated.
-pub const FEATURE_CAPACITY: usize = 32;
-
-/// A slicer feature tag ("Outer wall", "WALL-OUTER", "perimeter", ...), as the slicer wrote it.
-pub type Feature = String<FEATURE_CAPACITY>;
+pub use crate::feature::{Feature, FeatureTooLong, FEATURE_CAPACITY};
 
 /// One point in the four interpreted axes, absolute logical millimetres.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -77,7 +73,7 @@ pub enum MoveKind {
 }
 
 /// A programmed motion G0/G1/G2/G3.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Move {
     pub from: Position,
     pub to: Position,

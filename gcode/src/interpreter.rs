@@ -25,6 +25,7 @@ use crate::codes;
 use crate::command::*;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
 use crate::options::{EMode, Options, Strictness};
+use crate::plain_move::{self, PlainMove};
 use crate::tokenizer::{tokenize_into, Extended, Tokens, Word, Words};
 
 /// Most commands one line may produce.
@@ -104,16 +105,7 @@ impl Tags {
     fn apply(&mut self, comment: &[u8]) {
         match parse_annotation(comment) {
             Some(Annotation::Feature(name)) => {
-                let name = &name[..name.len().min(FEATURE_CAPACITY)];
-                let valid = match core::str::from_utf8(name) {
-                    Ok(s) => s,
-                    // Keep the valid prefix of a name cut inside a multi-byte character.
-                    Err(e) => core::str::from_utf8(&name[..e.valid_up_to()]).unwrap_or(""),
-                };
-                if self.feature.as_str() != valid {
-                    self.feature.clear();
-                    let _ = self.feature.push_str(valid);
-                }
+                self.feature = Feature::from_bytes_lossy(name);
             }
             Some(Annotation::LayerChange) => {
                 self.layer = self.layer.saturating_add(1);
@@ -291,6 +283,28 @@ impl Interpreter {
         out: &mut LineOutput,
     ) -> Result<(), Error> {
         out.clear();
+        if bytes.len() <= self.options.max_line_bytes {
+            if let Some(mv) = plain_move::parse(bytes) {
+                if self.plain_move(&mv, line, out) {
+                    return Ok(());
+                }
+                out.clear();
+            }
+        }
+        self.interpret_line_general(bytes, line, out)
+    }
+
+    /// [`Self::interpret_line`] without the plain-move fast path: every line through the
+    /// tokenizer and the word interpreter. For the differential tests that hold the two
+    /// paths equal; not part of the supported API.
+    #[doc(hidden)]
+    pub fn interpret_line_general(
+        &mut self,
+        bytes: &[u8],
+        line: u32,
+        out: &mut LineOutput,
+    ) -> Result<(), Error> {
+        out.clear();
         let LineOutput {
             commands,
             warnings,
@@ -317,6 +331,57 @@ impl Interpreter {
                 ctx.codes.clear();
                 Err(e)
             }
+        }
+    }
+
+    /// The fast path for a plain `G0`/`G1` line ([`plain_move`]); `false` (with `out` to be
+    /// cleared) when its numbers would be an error, which the general path then reports.
+    fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
+        let max = self.options.max_value;
+        if mv.values.iter().flatten().any(|v| v.is_nan() || v.abs() > max) {
+            return false;
+        }
+        let feed = mv.values[plain_move::F];
+        if feed.is_some_and(|f| f <= 0.0) {
+            return false;
+        }
+        let LineOutput {
+            commands,
+            warnings,
+            codes,
+            ..
+        } = out;
+        let mut ctx = Ctx {
+            line,
+            commands,
+            warnings,
+            codes,
+        };
+        let head = Head {
+            letter: b'G',
+            number: u32::from(mv.code),
+            subcode: None,
+            column: 1,
+            index: 0,
+            known: true,
+        };
+        let axes = AxisValues {
+            x: mv.values[plain_move::X],
+            y: mv.values[plain_move::Y],
+            z: mv.values[plain_move::Z],
+            e: mv.values[plain_move::E],
+        };
+        let mut state = self.state.clone();
+        ctx.count(head.code());
+        match self.apply_motion(&mut state, &head, feed, axes, None, &mut ctx) {
+            Ok(()) => {
+                self.state = state;
+                if let Some(comment) = mv.comment {
+                    self.tags.apply(comment);
+                }
+                true
+            }
+            Err(_) => false,
         }
     }
 
@@ -686,20 +751,31 @@ impl Interpreter {
     /// Sets the modal feed from the F word `word`, if any.
     fn feed_word(&self, st: &mut State, word: Option<&Word>, ctx: &Ctx<'_>) -> Result<(), Error> {
         if let Some(w) = word {
-            let f = self.value(w, ctx)?;
-            if f.is_nan() || f <= 0.0 {
-                return Err(ctx
-                    .err(w.column, ErrorCode::NumberOutOfRange)
-                    .letter(b'F')
-                    .value(f)
-                    .limit(0.0));
-            }
-            st.feed_mm_s = Some(f * Self::unit(st) / S_PER_MIN);
+            let f = self.feed_value(w, ctx)?;
+            Self::set_feed(st, f);
         }
         Ok(())
     }
 
-    /// G0/G1/G2/G3.
+    /// The value of an F word: a number within `max_value` and above zero.
+    fn feed_value(&self, w: &Word, ctx: &Ctx<'_>) -> Result<f64, Error> {
+        let f = self.value(w, ctx)?;
+        if f.is_nan() || f <= 0.0 {
+            return Err(ctx
+                .err(w.column, ErrorCode::NumberOutOfRange)
+                .letter(b'F')
+                .value(f)
+                .limit(0.0));
+        }
+        Ok(f)
+    }
+
+    /// Sets the modal feed from a valid F value in program units per minute.
+    fn set_feed(st: &mut State, f: f64) {
+        st.feed_mm_s = Some(f * Self::unit(st) / S_PER_MIN);
+    }
+
+    /// G0/G1/G2/G3 from words: validates the F, X, Y, Z, E words, then [`Self::apply_motion`].
     fn motion(
         &self,
         st: &mut State,
@@ -707,34 +783,64 @@ impl Interpreter {
         params: &Params<'_>,
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
+        let [f_word, x_word, y_word, z_word, e_word] = params.get_many(*b"FXYZE");
+        let feed = match f_word {
+            Some(w) => Some(self.feed_value(w, ctx)?),
+            None => None,
+        };
+        let value = |word: Option<&Word>| -> Result<Option<f64>, Error> {
+            match word {
+                None => Ok(None),
+                Some(w) => self.value(w, ctx).map(Some),
+            }
+        };
+        let axes = AxisValues {
+            x: value(x_word)?,
+            y: value(y_word)?,
+            z: value(z_word)?,
+            e: value(e_word)?,
+        };
+        let arc_params = (head.number >= 2).then_some(params);
+        self.apply_motion(st, head, feed, axes, arc_params, ctx)
+    }
+
+    /// G0/G1/G2/G3 once its words are valid numbers: `feed` is a valid F (program units per
+    /// minute), `axes` the X, Y, Z, E values as written (program units, absolute or relative),
+    /// `arc_params` the words of a G2/G3 (`None` for G0/G1). Shared by the word path and the
+    /// plain-move fast path ([`crate::plain_move`]), so that both make the same move.
+    fn apply_motion(
+        &self,
+        st: &mut State,
+        head: &Head,
+        feed: Option<f64>,
+        axes: AxisValues,
+        arc_params: Option<&Params<'_>>,
+        ctx: &mut Ctx<'_>,
+    ) -> Result<(), Error> {
         let code = head.number as u8;
         st.motion = Some(code);
-        let [f_word, x_word, y_word, z_word, e_word] = params.get_many(*b"FXYZE");
-        self.feed_word(st, f_word, ctx)?;
+        if let Some(f) = feed {
+            Self::set_feed(st, f);
+        }
         let unit = Self::unit(st);
         let from = st.position;
         let e_relative =
             st.relative_xyz || st.e_mode.unwrap_or(self.options.default_e_mode) == EMode::Relative;
-        let axis =
-            |word: Option<&Word>, current: f64, relative: bool| -> Result<Option<f64>, Error> {
-                let value = match word {
-                    None => None,
-                    Some(w) => Some(self.value(w, ctx)?),
-                };
-                Ok(value.map(|v| {
-                    let mm = v * unit;
-                    if relative {
-                        current + mm
-                    } else {
-                        mm
-                    }
-                }))
-            };
-        let x = axis(x_word, from.x_mm, st.relative_xyz)?;
-        let y = axis(y_word, from.y_mm, st.relative_xyz)?;
-        let z = axis(z_word, from.z_mm, st.relative_xyz)?;
-        let e = axis(e_word, from.e_mm, e_relative)?;
-        let is_arc = code >= 2;
+        let axis = |value: Option<f64>, current: f64, relative: bool| -> Option<f64> {
+            value.map(|v| {
+                let mm = v * unit;
+                if relative {
+                    current + mm
+                } else {
+                    mm
+                }
+            })
+        };
+        let x = axis(axes.x, from.x_mm, st.relative_xyz);
+        let y = axis(axes.y, from.y_mm, st.relative_xyz);
+        let z = axis(axes.z, from.z_mm, st.relative_xyz);
+        let e = axis(axes.e, from.e_mm, e_relative);
+        let is_arc = arc_params.is_some();
         if !is_arc && x.is_none() && y.is_none() && z.is_none() && e.is_none() {
             return Ok(()); // `G1 F1500`: feed only
         }
@@ -747,10 +853,9 @@ impl Interpreter {
             z_mm: z.unwrap_or(from.z_mm),
             e_mm: e.unwrap_or(from.e_mm),
         };
-        let geometry = if is_arc {
-            self.arc_geometry(st, head, params, from, to, ctx)?
-        } else {
-            Geometry::Line
+        let geometry = match arc_params {
+            Some(params) => self.arc_geometry(st, head, params, from, to, ctx)?,
+            None => Geometry::Line,
         };
         let xy_moves = is_arc || to.x_mm != from.x_mm || to.y_mm != from.y_mm;
         let de = to.e_mm - from.e_mm;
@@ -784,7 +889,7 @@ impl Interpreter {
             rapid: code == 0,
             kind,
             tool: st.tool,
-            feature: self.tags.feature.clone(),
+            feature: self.tags.feature,
             layer: self.tags.layer,
         };
         ctx.emit(head.column, CommandKind::Move(mv))

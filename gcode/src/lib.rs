@@ -19,11 +19,13 @@ pub mod arc;
 mod codes;
 pub mod command;
 pub mod diagnostic;
+mod feature;
 pub mod interpreter;
 #[cfg_attr(feature = "std", allow(dead_code))]
 mod nostd_math;
 pub mod number;
 pub mod options;
+mod plain_move;
 #[cfg(feature = "std")]
 pub mod reader;
 #[cfg(feature = "std")]

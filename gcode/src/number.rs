@@ -46,19 +46,22 @@ fn non_digits(w: u64) -> u64 {
     (w | w.wrapping_add(LO * 0x46) | w.wrapping_sub(LO * 0x30)) & HI
 }
 
-/// The value of the first `n` (1 ..= 8) bytes of `w`, all ASCII digits, first byte most
-/// significant.
+/// The value of the first `n` (0 ..= 8) bytes of `w`, all ASCII digits, first byte most
+/// significant; 0 for `n = 0`.
 #[inline(always)]
 fn swar_value(w: u64, n: u32) -> u64 {
-    // The digit values moved to the top, so that the leading positions hold zeros.
-    let d = (w.wrapping_sub(LO * 0x30)) << (8 * (8 - n));
+    // The digit values moved to the top, so that the leading positions hold zeros (a shift
+    // by 64 for `n = 0` leaves nothing).
+    let d = (w.wrapping_sub(LO * 0x30))
+        .checked_shl(8 * (8 - n))
+        .unwrap_or(0);
     let d = (d.wrapping_mul(10).wrapping_add(d >> 8)) & 0x00FF_00FF_00FF_00FF;
     let d = (d.wrapping_mul(100).wrapping_add(d >> 16)) & 0x0000_FFFF_0000_FFFF;
     (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xFFFF_FFFF
 }
 
 /// The eight bytes of `line` from `at` as a little-endian word, zeros past the end of the
-/// line; `None` when the line is shorter than eight bytes.
+/// line (`at <= line.len()`); `None` when the line is shorter than eight bytes.
 #[inline(always)]
 fn load8(line: &[u8], at: usize) -> Option<u64> {
     let mut word = [0u8; 8];
@@ -68,59 +71,65 @@ fn load8(line: &[u8], at: usize) -> Option<u64> {
     }
     let tail = line.get(line.len().checked_sub(8)?..)?;
     word.copy_from_slice(tail);
-    let missing = at + 8 - line.len(); // 1 ..= 8 when `at <= len`
-    if missing >= 8 {
-        return Some(0);
+    let missing = (at + 8 - line.len()) as u32; // 1 ..= 8 when `at <= len`
+    Some(u64::from_le_bytes(word).checked_shr(8 * missing).unwrap_or(0))
+}
+
+/// `-magnitude` when `negative` (so that `-0.` is negative zero, as `str::parse` gives).
+#[inline(always)]
+fn signed(magnitude: f64, negative: bool) -> f64 {
+    if negative {
+        -magnitude
+    } else {
+        magnitude
     }
-    Some(u64::from_le_bytes(word) >> (8 * missing))
 }
 
 /// [`parse_decimal`] of `line[start..]`; the whole line is passed so that a number near its
 /// end can still be read with whole-word loads.
 ///
-/// Fast path: a number of at most seven digits in total (`132.919`, `-0.3677`, `1`) with its
-/// end inside one eight-byte load is read without a loop: the point is squeezed out of the
-/// word and the digits converted at once. The mantissa, digit counts and the final division
-/// are exactly those of the general path, so the result is the same.
-#[inline]
+/// Fast path, without a loop: a number of at most seven digits before the point and seven
+/// after it (`132.919`, `-0.3677`, `1760.23456`, `1`), on a line of at least eight bytes. One
+/// eight-byte load at the first digit finds the integer digits (the first non-digit byte, from
+/// per-byte tests on the whole word) and converts them at once; when that byte is the point,
+/// a second load right after it does the same for the fraction. The mantissa `int·10^q +
+/// fraction` is below 10^14, so it and `10^q` are exact and the one division is correctly
+/// rounded, the same mantissa and division as [`parse_general`]'s, so the result is
+/// bit-identical. Past the line's end the loads read zeros, which end the number as the line
+/// end does. Anything else goes to the general path.
+#[inline(always)]
 pub(crate) fn parse_decimal_at(line: &[u8], start: usize) -> Option<(f64, usize)> {
-    let bytes = line.get(start..)?;
-    let negative = bytes.first() == Some(&b'-');
-    let sign = usize::from(matches!(bytes.first(), Some(b'-' | b'+')));
-    if let Some(w) = load8(line, start + sign) {
-        let flags = non_digits(w);
-        let p1 = flags.trailing_zeros() / 8; // 8 when all eight are digits
-        if p1 < 8 {
-            let stop = (w >> (8 * p1)) as u8;
-            if stop != b'.' {
-                if p1 == 0 {
+    let first = *line.get(start)?;
+    let negative = first == b'-';
+    let sign = usize::from(negative || first == b'+');
+    let at = start + sign;
+    if let Some(w) = load8(line, at) {
+        let n1 = non_digits(w).trailing_zeros() / 8; // 8 when all eight are digits
+        if n1 < 8 {
+            let int = swar_value(w, n1);
+            if (w >> (8 * n1)) as u8 != b'.' {
+                if n1 == 0 {
                     return None;
                 }
-                let magnitude = swar_value(w, p1) as f64;
-                let value = if negative { -magnitude } else { magnitude };
-                return Some((value, sign + p1 as usize));
+                return Some((signed(int as i64 as f64, negative), sign + n1 as usize));
             }
-            if p1 < 7 {
-                // Bytes after the point; the zeros shifted in at the top are flagged.
-                let rest = w >> (8 * (p1 + 1));
-                let q = non_digits(rest).trailing_zeros() / 8;
-                // The fraction's end must be a byte of the load, not a shifted-in zero.
-                if q < 7 - p1 {
-                    let total = p1 + q;
-                    if total == 0 {
+            // The point is a byte of the line, so the fraction starts at most at its end.
+            if let Some(w2) = load8(line, at + n1 as usize + 1) {
+                let n2 = non_digits(w2).trailing_zeros() / 8;
+                if n2 < 8 {
+                    if n1 + n2 == 0 {
                         return None;
                     }
-                    let low = (1u64 << (8 * p1)) - 1;
-                    let squeezed = (w & low) | ((w >> 8) & !low);
-                    let mantissa = swar_value(squeezed, total);
-                    let magnitude = mantissa as f64 / POW10[q as usize];
-                    let value = if negative { -magnitude } else { magnitude };
-                    return Some((value, sign + (p1 + 1 + q) as usize));
+                    let mantissa = int * POW10_U64[n2 as usize] + swar_value(w2, n2);
+                    // Below 2^53, so the signed conversion (one instruction, where `u64`
+                    // takes several) is exact.
+                    let magnitude = mantissa as i64 as f64 / POW10[n2 as usize];
+                    return Some((signed(magnitude, negative), sign + (n1 + 1 + n2) as usize));
                 }
             }
         }
     }
-    parse_general(bytes)
+    parse_general(line.get(start..)?)
 }
 
 /// The digit-run parser behind [`parse_decimal_at`] for every number its fast path leaves.
@@ -273,7 +282,23 @@ mod tests {
             texts.extend(next.iter().cloned());
             frontier = next;
         }
-        for extra in ["1234567", "0.000001", "12.345678", "99999999", "1234567.8"] {
+        for extra in [
+            "1234567",
+            "0.000001",
+            "12.345678",
+            "99999999",
+            "1234567.8",
+            "1760.23456",
+            "-1234567.1234567",
+            "1234567.12345678",
+            "12345678.1",
+            "1.12345678",
+            "0.1234567",
+            "+.1234567",
+            "-9999999.",
+            "00000000.5",
+            "7.",
+        ] {
             texts.push(extra.as_bytes().to_vec());
         }
         for t in &texts {

@@ -111,7 +111,7 @@ impl Piece {
             end_mm: to,
             shape,
             kind: mv.kind.into(),
-            feature: mv.feature.clone(),
+            feature: mv.feature,
             layer: mv.layer,
             line,
         };

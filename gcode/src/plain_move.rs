@@ -1,0 +1,140 @@
+//! Fast path for the line slicers write most: `G0`/`G1` and a few X, Y, Z, E, F words.
+//!
+//! Nine lines in ten of a slicer file look like `G1 X151.76 Y121.071 E2.8574`. The general path
+//! tokenizes such a line into a word buffer, splits it into commands, looks each parameter up
+//! and validates it; this module recognises the plain form directly from the bytes and hands
+//! the numbers to the same [`apply_motion`](crate::interpreter) the general path ends in.
+//!
+//! # Contract
+//! [`parse`] accepts a line only when the general path would read it as exactly these words:
+//! - `G0 ` or `G1 ` at byte 0 (uppercase, one digit, a space);
+//! - then words `X`, `Y`, `Z`, `E` or `F` (uppercase), each letter at most once, the number
+//!   right after the letter, each word followed by spaces, a `;` comment or the end of the line.
+//!
+//! Anything else (lowercase, tabs, `N`/`*`, `( )` comments, other letters, a repeated letter, a
+//! bare letter, `X 10`, `X1Y2`, a bad number) returns `None`, and the interpreter takes the
+//! general path, which is the definition of the language. The interpreter also falls back
+//! when the numbers would be an error (out of range, F ≤ 0, no feed yet): errors are built
+//! in one place only. A differential test holds both paths equal on generated lines and on
+//! the whole corpus (`interpreter::tests`, `tests/corpus.rs`).
+
+use crate::number::parse_decimal_at;
+
+/// Index of each letter's value in [`PlainMove::values`].
+pub(crate) const F: usize = 0;
+pub(crate) const X: usize = 1;
+pub(crate) const Y: usize = 2;
+pub(crate) const Z: usize = 3;
+pub(crate) const E: usize = 4;
+
+/// A plain `G0`/`G1` line, its numbers as written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PlainMove<'a> {
+    /// 0 or 1.
+    pub code: u8,
+    /// F, X, Y, Z, E (see the index constants), `None` when the word is absent.
+    pub values: [Option<f64>; 5],
+    /// Text after `;`, without the `;`.
+    pub comment: Option<&'a [u8]>,
+}
+
+/// Reads `bytes` (one line without its line end) as a plain move; `None` when it is not one.
+#[inline]
+pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
+    let code = match bytes {
+        [b'G', b'0', b' ', ..] => 0,
+        [b'G', b'1', b' ', ..] => 1,
+        _ => return None,
+    };
+    let mut values = [None; 5];
+    let len = bytes.len();
+    let mut i = 3;
+    loop {
+        while i < len && bytes[i] == b' ' {
+            i += 1;
+        }
+        if i == len {
+            return Some(PlainMove {
+                code,
+                values,
+                comment: None,
+            });
+        }
+        let slot = match bytes[i] {
+            b'X' => X,
+            b'Y' => Y,
+            b'E' => E,
+            b'F' => F,
+            b'Z' => Z,
+            b';' => {
+                return Some(PlainMove {
+                    code,
+                    values,
+                    comment: Some(&bytes[i + 1..]),
+                })
+            }
+            _ => return None,
+        };
+        if values[slot].is_some() {
+            return None;
+        }
+        // `None` for a bare letter, a space before the number or a malformed number.
+        let (value, n) = parse_decimal_at(bytes, i + 1)?;
+        values[slot] = Some(value);
+        i += 1 + n;
+        if !matches!(bytes.get(i), None | Some(b' ' | b';')) {
+            return None;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plain_forms_are_read() {
+        let m = parse(b"G1 X151.760 Y121.071 E2.8574").unwrap();
+        assert_eq!(m.code, 1);
+        assert_eq!(
+            m.values,
+            [None, Some(151.76), Some(121.071), None, Some(2.8574)]
+        );
+        assert_eq!(m.comment, None);
+        let m = parse(b"G0 F3000 Z.3   ; lift").unwrap();
+        assert_eq!((m.code, m.values[F], m.values[Z]), (0, Some(3000.0), Some(0.3)));
+        assert_eq!(m.comment, Some(&b" lift"[..]));
+        let m = parse(b"G1 E-2;retract").unwrap();
+        assert_eq!(m.values[E], Some(-2.0));
+        assert_eq!(m.comment, Some(&b"retract"[..]));
+        assert_eq!(parse(b"G1 ").unwrap().values, [None; 5]);
+    }
+
+    #[test]
+    fn anything_else_goes_to_the_general_path() {
+        for line in [
+            &b"G1"[..],
+            b"g1 X1",
+            b"G2 X1 Y1 I1",
+            b"G1X1",
+            b"G01 X1",
+            b"G1.5 X1",
+            b"G1\tX1",
+            b"G1 x1",
+            b"G1 X1 X2",
+            b"G1 X",
+            b"G1 X 1",
+            b"G1 X1Y2",
+            b"G1 X1.2.3",
+            b"G1 X- Y1",
+            b"G1 X1 (c)",
+            b"G1 X1*57",
+            b"G1 X1 I2",
+            b"G1 X1\r",
+            b"N1 G1 X1",
+            b"G1 X1 M400",
+        ] {
+            assert_eq!(parse(line), None, "{:?}", core::str::from_utf8(line));
+        }
+    }
+}
