@@ -114,7 +114,7 @@ pub fn run_firmware(
             if let (Some(feed), MoveKind::Deposition) = (cfg.deposition_feed_mm_s, mv.kind) {
                 mv.feed_mm_s = feed;
             }
-            sink.push_mark(MarkEvent::Move(Box::new(mv.clone()), command.line));
+            sink.push_mark(MarkEvent::Move(Box::new(*mv), command.line));
         }
         if let Err(e) = fw.process(&command, &mut sink) {
             error = Some(format!("{}: {e}", cfg.source_name));
