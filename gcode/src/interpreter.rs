@@ -74,8 +74,9 @@ struct EModeEvidence {
     warned: bool,
 }
 
-/// The modal state carried from line to line.
-#[derive(Debug, Clone, Default)]
+/// The modal state carried from line to line (`Copy`: each line works on a copy, which is
+/// kept only when the line has no error).
+#[derive(Debug, Clone, Copy, Default)]
 struct State {
     position: Position,
     inches: bool,
@@ -311,7 +312,7 @@ impl Interpreter {
             codes,
             words,
         } = out;
-        let mut state = self.state.clone();
+        let mut state = self.state;
         let mut ctx = Ctx {
             line,
             commands,
@@ -338,10 +339,10 @@ impl Interpreter {
     /// cleared) when its numbers would be an error, which the general path then reports.
     fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
         let max = self.options.max_value;
-        if mv.values.iter().flatten().any(|v| v.is_nan() || v.abs() > max) {
+        if mv.present_values().any(|v| v.is_nan() || v.abs() > max) {
             return false;
         }
-        let feed = mv.values[plain_move::F];
+        let feed = mv.get(plain_move::F);
         if feed.is_some_and(|f| f <= 0.0) {
             return false;
         }
@@ -366,12 +367,12 @@ impl Interpreter {
             known: true,
         };
         let axes = AxisValues {
-            x: mv.values[plain_move::X],
-            y: mv.values[plain_move::Y],
-            z: mv.values[plain_move::Z],
-            e: mv.values[plain_move::E],
+            x: mv.get(plain_move::X),
+            y: mv.get(plain_move::Y),
+            z: mv.get(plain_move::Z),
+            e: mv.get(plain_move::E),
         };
-        let mut state = self.state.clone();
+        let mut state = self.state;
         ctx.count(head.code());
         match self.apply_motion(&mut state, &head, feed, axes, None, &mut ctx) {
             Ok(()) => {

@@ -32,11 +32,41 @@ pub(crate) const E: usize = 4;
 pub(crate) struct PlainMove<'a> {
     /// 0 or 1.
     pub code: u8,
-    /// F, X, Y, Z, E (see the index constants), `None` when the word is absent.
-    pub values: [Option<f64>; 5],
+    /// F, X, Y, Z, E (see the index constants); meaningful where `present` has the bit.
+    values: [f64; 5],
+    /// Bit `1 << slot` set for each word present.
+    present: u8,
     /// Text after `;`, without the `;`.
     pub comment: Option<&'a [u8]>,
 }
+
+impl PlainMove<'_> {
+    /// The value of the word in `slot` ([`F`], [`X`], ...), `None` when it is absent.
+    #[inline]
+    pub fn get(&self, slot: usize) -> Option<f64> {
+        (self.present & (1 << slot) != 0).then(|| self.values[slot])
+    }
+
+    /// The values present.
+    pub fn present_values(&self) -> impl Iterator<Item = f64> + '_ {
+        (0..self.values.len()).filter_map(|slot| self.get(slot))
+    }
+}
+
+/// What a byte at a word position is: a slot, [`COMMENT`] or [`OTHER`]. A table rather than
+/// a `match`, which compiles to a jump table whose target changes from word to word.
+const COMMENT: u8 = 5;
+const OTHER: u8 = 6;
+const CLASS: [u8; 256] = {
+    let mut table = [OTHER; 256];
+    table[b'F' as usize] = F as u8;
+    table[b'X' as usize] = X as u8;
+    table[b'Y' as usize] = Y as u8;
+    table[b'Z' as usize] = Z as u8;
+    table[b'E' as usize] = E as u8;
+    table[b';' as usize] = COMMENT;
+    table
+};
 
 /// Reads `bytes` (one line without its line end) as a plain move; `None` when it is not one.
 #[inline]
@@ -46,7 +76,12 @@ pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
         [b'G', b'1', b' ', ..] => 1,
         _ => return None,
     };
-    let mut values = [None; 5];
+    let mut mv = PlainMove {
+        code,
+        values: [0.0; 5],
+        present: 0,
+        comment: None,
+    };
     let len = bytes.len();
     let mut i = 3;
     loop {
@@ -54,33 +89,24 @@ pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
             i += 1;
         }
         if i == len {
-            return Some(PlainMove {
-                code,
-                values,
-                comment: None,
-            });
+            return Some(mv);
         }
-        let slot = match bytes[i] {
-            b'X' => X,
-            b'Y' => Y,
-            b'E' => E,
-            b'F' => F,
-            b'Z' => Z,
-            b';' => {
-                return Some(PlainMove {
-                    code,
-                    values,
-                    comment: Some(&bytes[i + 1..]),
-                })
+        let class = CLASS[usize::from(bytes[i])];
+        if class >= COMMENT {
+            if class == COMMENT {
+                mv.comment = Some(&bytes[i + 1..]);
+                return Some(mv);
             }
-            _ => return None,
-        };
-        if values[slot].is_some() {
+            return None;
+        }
+        let bit = 1u8 << class;
+        if mv.present & bit != 0 {
             return None;
         }
         // `None` for a bare letter, a space before the number or a malformed number.
         let (value, n) = parse_decimal_at(bytes, i + 1)?;
-        values[slot] = Some(value);
+        mv.values[usize::from(class)] = value;
+        mv.present |= bit;
         i += 1 + n;
         if !matches!(bytes.get(i), None | Some(b' ' | b';')) {
             return None;
@@ -96,18 +122,19 @@ mod tests {
     fn plain_forms_are_read() {
         let m = parse(b"G1 X151.760 Y121.071 E2.8574").unwrap();
         assert_eq!(m.code, 1);
+        let values: Vec<Option<f64>> = (0..5).map(|slot| m.get(slot)).collect();
         assert_eq!(
-            m.values,
+            values,
             [None, Some(151.76), Some(121.071), None, Some(2.8574)]
         );
         assert_eq!(m.comment, None);
         let m = parse(b"G0 F3000 Z.3   ; lift").unwrap();
-        assert_eq!((m.code, m.values[F], m.values[Z]), (0, Some(3000.0), Some(0.3)));
+        assert_eq!((m.code, m.get(F), m.get(Z)), (0, Some(3000.0), Some(0.3)));
         assert_eq!(m.comment, Some(&b" lift"[..]));
         let m = parse(b"G1 E-2;retract").unwrap();
-        assert_eq!(m.values[E], Some(-2.0));
+        assert_eq!(m.get(E), Some(-2.0));
         assert_eq!(m.comment, Some(&b"retract"[..]));
-        assert_eq!(parse(b"G1 ").unwrap().values, [None; 5]);
+        assert_eq!(parse(b"G1 ").unwrap().present_values().count(), 0);
     }
 
     #[test]

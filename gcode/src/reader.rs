@@ -105,6 +105,7 @@ impl Default for CodeCounts {
 }
 
 impl CodeCounts {
+    #[inline]
     pub fn add(&mut self, code: &Code) {
         match code {
             Code::Word {
@@ -328,6 +329,7 @@ struct LineSink<'a> {
 
 impl LineSink<'_> {
     /// Interprets line number `line`; `Some` when the iterator must return an error now.
+    #[inline]
     fn line(&mut self, bytes: &[u8], too_long: bool, line: u32) -> Option<Error> {
         let result = if too_long {
             self.out.clear();
