@@ -132,7 +132,10 @@ mod tests {
 
     #[test]
     fn names_round_trip_and_long_ones_are_cut_on_a_character_boundary() {
-        assert_eq!(Feature::try_from("Outer wall").unwrap().as_str(), "Outer wall");
+        assert_eq!(
+            Feature::try_from("Outer wall").unwrap().as_str(),
+            "Outer wall"
+        );
         assert!(Feature::new().is_empty());
         let long = "é".repeat(20); // 40 bytes
         assert_eq!(Feature::try_from(long.as_str()), Err(FeatureTooLong));
@@ -141,7 +144,10 @@ mod tests {
         // A byte string cut inside a two-byte character keeps the characters before it.
         let mut bytes = b"a".to_vec();
         bytes.extend_from_slice(long.as_bytes());
-        assert_eq!(Feature::from_bytes_lossy(&bytes).as_str(), format!("a{}", "é".repeat(15)));
+        assert_eq!(
+            Feature::from_bytes_lossy(&bytes).as_str(),
+            format!("a{}", "é".repeat(15))
+        );
         assert_eq!(Feature::from_bytes_lossy(b"ok\xFFno").as_str(), "ok");
         assert_eq!(Feature::try_from("x").unwrap(), "x");
     }

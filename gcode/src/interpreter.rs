@@ -339,7 +339,8 @@ impl Interpreter {
     /// cleared) when its numbers would be an error, which the general path then reports.
     fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
         let max = self.options.max_value;
-        if mv.present_values().any(|v| v.is_nan() || v.abs() > max) {
+        // Parsed numbers are never NaN; the general path reports a value out of range.
+        if mv.max_abs > max {
             return false;
         }
         let feed = mv.get(plain_move::F);

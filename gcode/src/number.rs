@@ -72,7 +72,11 @@ fn load8(line: &[u8], at: usize) -> Option<u64> {
     let tail = line.get(line.len().checked_sub(8)?..)?;
     word.copy_from_slice(tail);
     let missing = (at + 8 - line.len()) as u32; // 1 ..= 8 when `at <= len`
-    Some(u64::from_le_bytes(word).checked_shr(8 * missing).unwrap_or(0))
+    Some(
+        u64::from_le_bytes(word)
+            .checked_shr(8 * missing)
+            .unwrap_or(0),
+    )
 }
 
 /// `-magnitude` when `negative` (so that `-0.` is negative zero, as `str::parse` gives).

@@ -36,6 +36,8 @@ pub(crate) struct PlainMove<'a> {
     values: [f64; 5],
     /// Bit `1 << slot` set for each word present.
     present: u8,
+    /// The largest magnitude among the values present (0 when none is).
+    pub max_abs: f64,
     /// Text after `;`, without the `;`.
     pub comment: Option<&'a [u8]>,
 }
@@ -44,19 +46,15 @@ impl PlainMove<'_> {
     /// The value of the word in `slot` ([`F`], [`X`], ...), `None` when it is absent.
     #[inline]
     pub fn get(&self, slot: usize) -> Option<f64> {
-        (self.present & (1 << slot) != 0).then(|| self.values[slot])
-    }
-
-    /// The values present.
-    pub fn present_values(&self) -> impl Iterator<Item = f64> + '_ {
-        (0..self.values.len()).filter_map(|slot| self.get(slot))
+        (self.present & (1 << slot) != 0).then_some(self.values[slot])
     }
 }
 
-/// What a byte at a word position is: a slot, [`COMMENT`] or [`OTHER`]. A table rather than
+/// What a byte at a word position is: a slot (0 ..= 4), or one of these. A table rather than
 /// a `match`, which compiles to a jump table whose target changes from word to word.
 const COMMENT: u8 = 5;
-const OTHER: u8 = 6;
+const SPACE: u8 = 6;
+const OTHER: u8 = 7;
 const CLASS: [u8; 256] = {
     let mut table = [OTHER; 256];
     table[b'F' as usize] = F as u8;
@@ -65,6 +63,7 @@ const CLASS: [u8; 256] = {
     table[b'Z' as usize] = Z as u8;
     table[b'E' as usize] = E as u8;
     table[b';' as usize] = COMMENT;
+    table[b' ' as usize] = SPACE;
     table
 };
 
@@ -80,24 +79,28 @@ pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
         code,
         values: [0.0; 5],
         present: 0,
+        max_abs: 0.0,
         comment: None,
     };
-    let len = bytes.len();
+    // `i` is at a word position: after the code's space or a word's.
     let mut i = 3;
     loop {
-        while i < len && bytes[i] == b' ' {
-            i += 1;
-        }
-        if i == len {
+        let Some(&b) = bytes.get(i) else {
             return Some(mv);
-        }
-        let class = CLASS[usize::from(bytes[i])];
+        };
+        let class = CLASS[usize::from(b)];
         if class >= COMMENT {
-            if class == COMMENT {
-                mv.comment = Some(&bytes[i + 1..]);
-                return Some(mv);
+            match class {
+                COMMENT => {
+                    mv.comment = Some(&bytes[i + 1..]);
+                    return Some(mv);
+                }
+                SPACE => {
+                    i += 1;
+                    continue;
+                }
+                _ => return None,
             }
-            return None;
         }
         let bit = 1u8 << class;
         if mv.present & bit != 0 {
@@ -107,9 +110,17 @@ pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
         let (value, n) = parse_decimal_at(bytes, i + 1)?;
         mv.values[usize::from(class)] = value;
         mv.present |= bit;
+        mv.max_abs = mv.max_abs.max(value.abs());
         i += 1 + n;
-        if !matches!(bytes.get(i), None | Some(b' ' | b';')) {
-            return None;
+        // A word ends at a space, a comment or the end of the line.
+        match bytes.get(i) {
+            None => return Some(mv),
+            Some(b' ') => i += 1,
+            Some(b';') => {
+                mv.comment = Some(&bytes[i + 1..]);
+                return Some(mv);
+            }
+            Some(_) => return None,
         }
     }
 }
@@ -134,7 +145,9 @@ mod tests {
         let m = parse(b"G1 E-2;retract").unwrap();
         assert_eq!(m.get(E), Some(-2.0));
         assert_eq!(m.comment, Some(&b"retract"[..]));
-        assert_eq!(parse(b"G1 ").unwrap().present_values().count(), 0);
+        let bare = parse(b"G1 ").unwrap();
+        assert_eq!((0..5).filter_map(|slot| bare.get(slot)).count(), 0);
+        assert_eq!(parse(b"G1 X-3 Y2").unwrap().max_abs, 3.0);
     }
 
     #[test]

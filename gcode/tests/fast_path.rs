@@ -54,8 +54,28 @@ impl Pair {
 
 /// How lines start: mostly the plain form's `G0 `/`G1 `, with every way of leaving it.
 const HEADS: &[&str] = &[
-    "G1 ", "G1 ", "G1 ", "G1 ", "G0 ", "G0 ", "", "G2 ", "g1 ", "G01 ", "G1.5 ", "G1", "G92 ",
-    "N12 G1 ", "M83", "M82", "G91", "G90", "G20", "G21", "T1", "M104 S200",
+    "G1 ",
+    "G1 ",
+    "G1 ",
+    "G1 ",
+    "G0 ",
+    "G0 ",
+    "",
+    "G2 ",
+    "g1 ",
+    "G01 ",
+    "G1.5 ",
+    "G1",
+    "G92 ",
+    "N12 G1 ",
+    "M83",
+    "M82",
+    "G91",
+    "G90",
+    "G20",
+    "G21",
+    "T1",
+    "M104 S200",
 ];
 /// Word letters, mostly the plain form's.
 const LETTERS: &[&str] = &[
@@ -63,13 +83,43 @@ const LETTERS: &[&str] = &[
 ];
 /// Numbers, including the forms that leave the fast path or its number fast path.
 const NUMBERS: &[&str] = &[
-    "10", "-2.5", ".5", "-0.", "+1", "100.", "0", "1760.23456", "-1234567.1234567",
-    "12345678.9", "1e3", "-", ".", "0.", "99999999999", "5", "", " 3", "151.760", "2.8574",
+    "10",
+    "-2.5",
+    ".5",
+    "-0.",
+    "+1",
+    "100.",
+    "0",
+    "1760.23456",
+    "-1234567.1234567",
+    "12345678.9",
+    "1e3",
+    "-",
+    ".",
+    "0.",
+    "99999999999",
+    "5",
+    "",
+    " 3",
+    "151.760",
+    "2.8574",
 ];
 /// What follows a word.
 const SEPARATORS: &[&str] = &[
-    " ", " ", " ", " ", "", "  ", "\t", ";", ";TYPE:WALL-OUTER", "; layer 2, Z = 0.4",
-    " (note)", "(", "*71", "\r",
+    " ",
+    " ",
+    " ",
+    " ",
+    "",
+    "  ",
+    "\t",
+    ";",
+    ";TYPE:WALL-OUTER",
+    "; layer 2, Z = 0.4",
+    " (note)",
+    "(",
+    "*71",
+    "\r",
 ];
 
 fn line_strategy() -> impl Strategy<Value = String> {
