@@ -179,6 +179,14 @@ impl<'w> Params<'w> {
     }
 }
 
+/// Where a G2/G3 finds its centre: the command's words (I, J, R, P, each checked where it is
+/// used), or the I and J offsets of a plain arc line, already valid numbers (no R, one turn).
+#[derive(Clone, Copy)]
+enum ArcWords<'p, 'w> {
+    Params(&'p Params<'w>),
+    Offsets { i: Option<f64>, j: Option<f64> },
+}
+
 /// Which G-code a command word is, after validation.
 #[derive(Debug, Clone, Copy)]
 struct Head {
@@ -335,8 +343,9 @@ impl Interpreter {
         }
     }
 
-    /// The fast path for a plain `G0`/`G1` line ([`plain_move`]); `false` (with `out` to be
-    /// cleared) when its numbers would be an error, which the general path then reports.
+    /// The fast path for a plain motion line ([`plain_move`]); `false` (with `out` to be
+    /// cleared) when the line is outside what it models or its numbers would be an error,
+    /// which the general path then reports.
     fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
         let max = self.options.max_value;
         // Parsed numbers are never NaN; the general path reports a value out of range.
@@ -373,9 +382,23 @@ impl Interpreter {
             z: mv.get(plain_move::Z),
             e: mv.get(plain_move::E),
         };
+        // Arcs here are the I/J form; I/J on a line and the R form are left to the word path.
+        let arc = if mv.code >= 2 {
+            if !mv.has_offsets() {
+                return false;
+            }
+            Some(ArcWords::Offsets {
+                i: mv.get(plain_move::I),
+                j: mv.get(plain_move::J),
+            })
+        } else if mv.has_offsets() {
+            return false;
+        } else {
+            None
+        };
         let mut state = self.state;
         ctx.count(head.code());
-        match self.apply_motion(&mut state, &head, feed, axes, None, &mut ctx) {
+        match self.apply_motion(&mut state, &head, feed, axes, arc, &mut ctx) {
             Ok(()) => {
                 self.state = state;
                 if let Some(comment) = mv.comment {
@@ -802,13 +825,13 @@ impl Interpreter {
             z: value(z_word)?,
             e: value(e_word)?,
         };
-        let arc_params = (head.number >= 2).then_some(params);
-        self.apply_motion(st, head, feed, axes, arc_params, ctx)
+        let arc = (head.number >= 2).then_some(ArcWords::Params(params));
+        self.apply_motion(st, head, feed, axes, arc, ctx)
     }
 
     /// G0/G1/G2/G3 once its words are valid numbers: `feed` is a valid F (program units per
     /// minute), `axes` the X, Y, Z, E values as written (program units, absolute or relative),
-    /// `arc_params` the words of a G2/G3 (`None` for G0/G1). Shared by the word path and the
+    /// `arc` the centre words of a G2/G3 (`None` for G0/G1). Shared by the word path and the
     /// plain-move fast path ([`crate::plain_move`]), so that both make the same move.
     fn apply_motion(
         &self,
@@ -816,7 +839,7 @@ impl Interpreter {
         head: &Head,
         feed: Option<f64>,
         axes: AxisValues,
-        arc_params: Option<&Params<'_>>,
+        arc: Option<ArcWords<'_, '_>>,
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let code = head.number as u8;
@@ -842,7 +865,7 @@ impl Interpreter {
         let y = axis(axes.y, from.y_mm, st.relative_xyz);
         let z = axis(axes.z, from.z_mm, st.relative_xyz);
         let e = axis(axes.e, from.e_mm, e_relative);
-        let is_arc = arc_params.is_some();
+        let is_arc = arc.is_some();
         if !is_arc && x.is_none() && y.is_none() && z.is_none() && e.is_none() {
             return Ok(()); // `G1 F1500`: feed only
         }
@@ -855,8 +878,8 @@ impl Interpreter {
             z_mm: z.unwrap_or(from.z_mm),
             e_mm: e.unwrap_or(from.e_mm),
         };
-        let geometry = match arc_params {
-            Some(params) => self.arc_geometry(st, head, params, from, to, ctx)?,
+        let geometry = match arc {
+            Some(words) => self.arc_geometry(st, head, words, from, to, ctx)?,
             None => Geometry::Line,
         };
         let xy_moves = is_arc || to.x_mm != from.x_mm || to.y_mm != from.y_mm;
@@ -901,27 +924,36 @@ impl Interpreter {
         &self,
         st: &State,
         head: &Head,
-        params: &Params<'_>,
+        words: ArcWords<'_, '_>,
         from: Position,
         to: Position,
         ctx: &mut Ctx<'_>,
     ) -> Result<Geometry, Error> {
         let clockwise = head.number == 2;
-        let i = self.opt_mm(st, params, b'I', ctx)?;
-        let j = self.opt_mm(st, params, b'J', ctx)?;
-        let r = self.opt_mm(st, params, b'R', ctx)?;
-        let turns = match params.get(b'P') {
-            None => 1,
-            Some(w) => {
-                let p = self.value(w, ctx)?;
-                if !(0.0..=MAX_TURNS).contains(&p) || !is_whole(p) {
-                    return Err(ctx
-                        .err(w.column, ErrorCode::NumberOutOfRange)
-                        .letter(b'P')
-                        .value(p)
-                        .limit(MAX_TURNS));
-                }
-                (p as u32).max(1)
+        let (i, j, r, turns) = match words {
+            ArcWords::Params(params) => {
+                let i = self.opt_mm(st, params, b'I', ctx)?;
+                let j = self.opt_mm(st, params, b'J', ctx)?;
+                let r = self.opt_mm(st, params, b'R', ctx)?;
+                let turns = match params.get(b'P') {
+                    None => 1,
+                    Some(w) => {
+                        let p = self.value(w, ctx)?;
+                        if !(0.0..=MAX_TURNS).contains(&p) || !is_whole(p) {
+                            return Err(ctx
+                                .err(w.column, ErrorCode::NumberOutOfRange)
+                                .letter(b'P')
+                                .value(p)
+                                .limit(MAX_TURNS));
+                        }
+                        (p as u32).max(1)
+                    }
+                };
+                (i, j, r, turns)
+            }
+            ArcWords::Offsets { i, j } => {
+                let unit = Self::unit(st);
+                (i.map(|v| v * unit), j.map(|v| v * unit), None, 1)
             }
         };
         let tol = (

@@ -1,22 +1,27 @@
-//! Fast path for the line slicers write most: `G0`/`G1` and a few X, Y, Z, E, F words.
+//! Fast path for the lines slicers write most: `G0`/`G1`/`G2`/`G3` and a few axis words.
 //!
-//! Nine lines in ten of a slicer file look like `G1 X151.76 Y121.071 E2.8574`. The general path
-//! tokenizes such a line into a word buffer, splits it into commands, looks each parameter up
-//! and validates it; this module recognises the plain form directly from the bytes and hands
-//! the numbers to the same [`apply_motion`](crate::interpreter) the general path ends in.
+//! Nine lines in ten of a slicer file look like `G1 X151.76 Y121.071 E2.8574` (or, from arc
+//! fitting, `G3 X59.352 Y59.547 I6.042 J6.215 E.04661`). The general path tokenizes such a
+//! line into a word buffer, splits it into commands, looks each parameter up and validates
+//! it; this module recognises the plain form directly from the bytes and hands the numbers to
+//! the same [`apply_motion`](crate::interpreter) the general path ends in.
 //!
 //! # Contract
 //! [`parse`] accepts a line only when the general path would read it as exactly these words:
-//! - `G0 ` or `G1 ` at byte 0 (uppercase, one digit, a space);
-//! - then words `X`, `Y`, `Z`, `E` or `F` (uppercase), each letter at most once, the number
-//!   right after the letter, each word followed by spaces, a `;` comment or the end of the line.
+//! - `G0 `, `G1 `, `G2 ` or `G3 ` at byte 0 (uppercase, one digit, a space);
+//! - then words `X`, `Y`, `Z`, `E`, `F`, `I` or `J` (uppercase), each letter at most once, the
+//!   number right after the letter, each word followed by spaces, a `;` comment or the end of
+//!   the line.
 //!
-//! Anything else (lowercase, tabs, `N`/`*`, `( )` comments, other letters, a repeated letter, a
-//! bare letter, `X 10`, `X1Y2`, a bad number) returns `None`, and the interpreter takes the
-//! general path, which is the definition of the language. The interpreter also falls back
-//! when the numbers would be an error (out of range, F ≤ 0, no feed yet): errors are built
-//! in one place only. A differential test holds both paths equal on generated lines and on
-//! the whole corpus (`interpreter::tests`, `tests/corpus.rs`).
+//! Anything else (lowercase, tabs, `N`/`*`, `( )` comments, other letters such as `R`, `P` or
+//! `K`, a repeated letter, a bare letter, `X 10`, `X1Y2`, a bad number) returns `None`, and the
+//! interpreter takes the general path, which is the definition of the language. The
+//! interpreter also falls back for a line its fast path does not model (I/J on a G0/G1, an arc
+//! without I/J) and when the numbers would be an error (out of range, F ≤ 0, no feed yet, an
+//! arc whose radius differs at its ends): errors are built in one place only. A differential
+//! test holds both paths equal on generated lines and on every corpus line
+//! (`gcode/tests/fast_path.rs`), and a fuzz target does the same on arbitrary bytes
+//! (`gcode/fuzz/fuzz_targets/fast_path.rs`).
 
 use crate::number::parse_decimal_at;
 
@@ -26,14 +31,16 @@ pub(crate) const X: usize = 1;
 pub(crate) const Y: usize = 2;
 pub(crate) const Z: usize = 3;
 pub(crate) const E: usize = 4;
+pub(crate) const I: usize = 5;
+pub(crate) const J: usize = 6;
 
-/// A plain `G0`/`G1` line, its numbers as written.
+/// A plain motion line, its numbers as written.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PlainMove<'a> {
-    /// 0 or 1.
+    /// 0, 1, 2 or 3.
     pub code: u8,
-    /// F, X, Y, Z, E (see the index constants); meaningful where `present` has the bit.
-    values: [f64; 5],
+    /// F, X, Y, Z, E, I, J (see the index constants); meaningful where `present` has the bit.
+    values: [f64; 7],
     /// Bit `1 << slot` set for each word present.
     present: u8,
     /// The largest magnitude among the values present (0 when none is).
@@ -48,13 +55,19 @@ impl PlainMove<'_> {
     pub fn get(&self, slot: usize) -> Option<f64> {
         (self.present & (1 << slot) != 0).then_some(self.values[slot])
     }
+
+    /// The line has an `I` or a `J` word.
+    #[inline]
+    pub fn has_offsets(&self) -> bool {
+        self.present & (1 << I | 1 << J) != 0
+    }
 }
 
-/// What a byte at a word position is: a slot (0 ..= 4), or one of these. A table rather than
+/// What a byte at a word position is: a slot (0 ..= 6), or one of these. A table rather than
 /// a `match`, which compiles to a jump table whose target changes from word to word.
-const COMMENT: u8 = 5;
-const SPACE: u8 = 6;
-const OTHER: u8 = 7;
+const COMMENT: u8 = 7;
+const SPACE: u8 = 8;
+const OTHER: u8 = 9;
 const CLASS: [u8; 256] = {
     let mut table = [OTHER; 256];
     table[b'F' as usize] = F as u8;
@@ -62,6 +75,8 @@ const CLASS: [u8; 256] = {
     table[b'Y' as usize] = Y as u8;
     table[b'Z' as usize] = Z as u8;
     table[b'E' as usize] = E as u8;
+    table[b'I' as usize] = I as u8;
+    table[b'J' as usize] = J as u8;
     table[b';' as usize] = COMMENT;
     table[b' ' as usize] = SPACE;
     table
@@ -71,13 +86,12 @@ const CLASS: [u8; 256] = {
 #[inline]
 pub(crate) fn parse(bytes: &[u8]) -> Option<PlainMove<'_>> {
     let code = match bytes {
-        [b'G', b'0', b' ', ..] => 0,
-        [b'G', b'1', b' ', ..] => 1,
+        [b'G', digit @ b'0'..=b'3', b' ', ..] => digit - b'0',
         _ => return None,
     };
     let mut mv = PlainMove {
         code,
-        values: [0.0; 5],
+        values: [0.0; 7],
         present: 0,
         max_abs: 0.0,
         comment: None,
@@ -133,11 +147,28 @@ mod tests {
     fn plain_forms_are_read() {
         let m = parse(b"G1 X151.760 Y121.071 E2.8574").unwrap();
         assert_eq!(m.code, 1);
-        let values: Vec<Option<f64>> = (0..5).map(|slot| m.get(slot)).collect();
+        let values: Vec<Option<f64>> = (0..7).map(|slot| m.get(slot)).collect();
         assert_eq!(
             values,
-            [None, Some(151.76), Some(121.071), None, Some(2.8574)]
+            [
+                None,
+                Some(151.76),
+                Some(121.071),
+                None,
+                Some(2.8574),
+                None,
+                None
+            ]
         );
+        assert!(!m.has_offsets());
+        let arc = parse(b"G3 X59.352 Y59.547 I6.042 J-6.215 E.04661").unwrap();
+        assert_eq!(
+            (arc.code, arc.get(I), arc.get(J)),
+            (3, Some(6.042), Some(-6.215))
+        );
+        assert!(arc.has_offsets());
+        // Read here; the interpreter leaves I/J on a line to the word path.
+        assert!(parse(b"G1 X1 I2").unwrap().has_offsets());
         assert_eq!(m.comment, None);
         let m = parse(b"G0 F3000 Z.3   ; lift").unwrap();
         assert_eq!((m.code, m.get(F), m.get(Z)), (0, Some(3000.0), Some(0.3)));
@@ -146,7 +177,7 @@ mod tests {
         assert_eq!(m.get(E), Some(-2.0));
         assert_eq!(m.comment, Some(&b"retract"[..]));
         let bare = parse(b"G1 ").unwrap();
-        assert_eq!((0..5).filter_map(|slot| bare.get(slot)).count(), 0);
+        assert_eq!((0..7).filter_map(|slot| bare.get(slot)).count(), 0);
         assert_eq!(parse(b"G1 X-3 Y2").unwrap().max_abs, 3.0);
     }
 
@@ -155,7 +186,10 @@ mod tests {
         for line in [
             &b"G1"[..],
             b"g1 X1",
-            b"G2 X1 Y1 I1",
+            b"G4 P100",
+            b"G2 X1 Y1 R1",
+            b"G2 X1 Y1 I1 K0",
+            b"G2 X1 Y1 I1 P2",
             b"G1X1",
             b"G01 X1",
             b"G1.5 X1",
@@ -169,7 +203,6 @@ mod tests {
             b"G1 X- Y1",
             b"G1 X1 (c)",
             b"G1 X1*57",
-            b"G1 X1 I2",
             b"G1 X1\r",
             b"N1 G1 X1",
             b"G1 X1 M400",

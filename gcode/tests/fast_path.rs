@@ -52,74 +52,30 @@ impl Pair {
     }
 }
 
-/// How lines start: mostly the plain form's `G0 `/`G1 `, with every way of leaving it.
+/// How lines start: mostly the plain form's `G0 `..`G3 `, with every way of leaving it.
+#[rustfmt::skip]
 const HEADS: &[&str] = &[
-    "G1 ",
-    "G1 ",
-    "G1 ",
-    "G1 ",
-    "G0 ",
-    "G0 ",
-    "",
-    "G2 ",
-    "g1 ",
-    "G01 ",
-    "G1.5 ",
-    "G1",
-    "G92 ",
-    "N12 G1 ",
-    "M83",
-    "M82",
-    "G91",
-    "G90",
-    "G20",
-    "G21",
-    "T1",
+    "G1 ", "G1 ", "G1 ", "G1 ", "G0 ", "G0 ", "G2 ", "G3 ", "G2 ", "G3 ", "", "g1 ", "G01 ",
+    "G1.5 ", "G1", "G4 ", "G92 ", "N12 G1 ", "M83", "M82", "G91", "G90", "G20", "G21", "T1",
     "M104 S200",
 ];
 /// Word letters, mostly the plain form's.
+#[rustfmt::skip]
 const LETTERS: &[&str] = &[
-    "X", "Y", "Z", "E", "F", "X", "Y", "E", "X", "Y", "E", "F", "I", "J", "x", "M", "",
+    "X", "Y", "Z", "E", "F", "X", "Y", "E", "X", "Y", "E", "F", "I", "J", "I", "J", "R", "P",
+    "K", "x", "i", "M", "",
 ];
 /// Numbers, including the forms that leave the fast path or its number fast path.
+#[rustfmt::skip]
 const NUMBERS: &[&str] = &[
-    "10",
-    "-2.5",
-    ".5",
-    "-0.",
-    "+1",
-    "100.",
-    "0",
-    "1760.23456",
-    "-1234567.1234567",
-    "12345678.9",
-    "1e3",
-    "-",
-    ".",
-    "0.",
-    "99999999999",
-    "5",
-    "",
-    " 3",
-    "151.760",
-    "2.8574",
+    "10", "-2.5", ".5", "-0.", "+1", "100.", "0", "1760.23456", "-1234567.1234567",
+    "12345678.9", "1e3", "-", ".", "0.", "99999999999", "5", "", " 3", "151.760", "2.8574",
 ];
 /// What follows a word.
+#[rustfmt::skip]
 const SEPARATORS: &[&str] = &[
-    " ",
-    " ",
-    " ",
-    " ",
-    "",
-    "  ",
-    "\t",
-    ";",
-    ";TYPE:WALL-OUTER",
-    "; layer 2, Z = 0.4",
-    " (note)",
-    "(",
-    "*71",
-    "\r",
+    " ", " ", " ", " ", "", "  ", "\t", ";", ";TYPE:WALL-OUTER", "; layer 2, Z = 0.4",
+    " (note)", "(", "*71", "\r",
 ];
 
 fn line_strategy() -> impl Strategy<Value = String> {
@@ -174,6 +130,18 @@ fn edge_lines_agree() {
         b"G1 X99999999999",
         b"G1 X1 X2",
         b"G1 E-2;retract",
+        b"G1 X0 Y0",
+        b"G2 X10 Y0 I5 J0 E1",       // half circle
+        b"G3 X10 Y0 I-5 J0 E2 F600", // full circle back to the start
+        b"G2 X20 Y0 I5 J0.5",        // radius differs at the ends beyond tolerance: an error
+        b"G2 X20 Y0 I5 J0 Z1",       // helical
+        b"G3 X10 Y0 J-5",            // only J
+        b"G2 X15 Y5 I0 J5 ;TYPE:Arc",
+        b"G1 X1 Y1 I2", // I on a line: the word path
+        b"G2 X1 Y1 R5",
+        b"G3 X1 Y1",                 // no centre: an error
+        b"G2 X0 Y0 I0 J0",           // degenerate
+        b"G2 X5 Y5 I99999999999 J0", // out of range
         b"G1    X5   ;   spaced",
         b"G1 ",
         b"G0 F3000",
@@ -189,9 +157,11 @@ fn edge_lines_agree() {
         b"G1 X3 ; layer 2, Z = 0.4",
         b"G91",
         b"G1 X1 E1",
+        b"G2 X2 Y0 I1 J0 E0.5",
         b"G90",
         b"G20",
         b"G1 X1 F100",
+        b"G2 X2 Y0 I0.5 J0",
         b"G21",
         b"G1 X1 F100",
         b"M83",
