@@ -813,12 +813,7 @@ impl Interpreter {
             Some(w) => Some(self.feed_value(w, ctx)?),
             None => None,
         };
-        let value = |word: Option<&Word>| -> Result<Option<f64>, Error> {
-            match word {
-                None => Ok(None),
-                Some(w) => self.value(w, ctx).map(Some),
-            }
-        };
+        let value = |word: Option<&Word>| word.map(|w| self.value(w, ctx)).transpose();
         let axes = AxisValues {
             x: value(x_word)?,
             y: value(y_word)?,
