@@ -112,14 +112,7 @@ pub fn render(budget: &Budget<Metrics>, opts: &ReportOptions) -> Result<String, 
                     .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 16, y + 5)], rms_style));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(theme::WHITE.mix(0.9))
-            .border_style(theme::GREY)
-            .label_font(text(12))
-            .draw()
-            .map_err(&err)?;
+        theme::draw_legend(&mut chart, 0.9, 12).map_err(&err)?;
         root.present().map_err(&err)?;
     }
     Ok(svg)

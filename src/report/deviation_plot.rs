@@ -98,14 +98,7 @@ fn panel(
             });
     }
     if legend {
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(theme::WHITE.mix(0.85))
-            .border_style(theme::GREY)
-            .label_font(text(11))
-            .draw()
-            .map_err(&err)?;
+        theme::draw_legend(&mut chart, 0.85, 11).map_err(&err)?;
     }
     Ok(())
 }

@@ -95,18 +95,7 @@ pub fn render(
             .y_label_area_size(62)
             .build_cartesian_2d(xr, yr)
             .map_err(&err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
-            .label_style(text(12))
-            .axis_desc_style(text(13))
-            .light_line_style(theme::LIGHT_GREY.mix(0.3))
-            .bold_line_style(theme::LIGHT_GREY.mix(0.9))
-            .x_label_formatter(&|v| fmt_tick(*v))
-            .y_label_formatter(&|v| fmt_tick(*v))
-            .draw()
-            .map_err(&err)?;
+        theme::draw_xy_mesh(&mut chart, 0.3).map_err(&err)?;
         for (_, pts) in commanded
             .iter()
             .filter(|(kind, _)| *kind == crate::compare::PieceKind::Deposition)

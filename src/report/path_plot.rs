@@ -7,7 +7,7 @@ use crate::compare::{LayerTrace, PathVertex, PieceKind, PlotData, Point, TracePo
 
 use super::error::{plot_err, ReportError};
 use super::frame::Bounds;
-use super::theme::{self, fmt_tick, pow10_label, text};
+use super::theme::{self, pow10_label};
 use super::thin::thin;
 use super::{PathDeviation, ReportOptions};
 
@@ -157,18 +157,7 @@ pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportErr
             .y_label_area_size(62)
             .build_cartesian_2d(xr, yr)
             .map_err(&err)?;
-        chart
-            .configure_mesh()
-            .x_desc("x (mm)")
-            .y_desc("y (mm)")
-            .label_style(text(12))
-            .axis_desc_style(text(13))
-            .light_line_style(theme::LIGHT_GREY.mix(0.4))
-            .bold_line_style(theme::LIGHT_GREY.mix(0.9))
-            .x_label_formatter(&|v| fmt_tick(*v))
-            .y_label_formatter(&|v| fmt_tick(*v))
-            .draw()
-            .map_err(&err)?;
+        theme::draw_xy_mesh(&mut chart, 0.4).map_err(&err)?;
         let mut labelled = [false; 2];
         for (kind, pts) in &commanded_runs {
             let pts = thin(pts, step_mm);
@@ -200,14 +189,7 @@ pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportErr
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], head_style));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(theme::WHITE.mix(0.9))
-            .border_style(theme::GREY)
-            .label_font(text(12))
-            .draw()
-            .map_err(&err)?;
+        theme::draw_legend(&mut chart, 0.9, 12).map_err(&err)?;
         root.present().map_err(&err)?;
     }
     Ok(svg)

@@ -1,5 +1,10 @@
 //! The look shared by all plots: palette, fonts, number formats.
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::CoordTranslate;
+use plotters::prelude::{
+    Cartesian2d, ChartContext, Color, DrawingAreaErrorKind, DrawingBackend, SeriesLabelPosition,
+};
 use plotters::style::{FontDesc, IntoFont, RGBColor, TextStyle};
 
 /// Generic family: the SVG names no installed font, the viewer picks its sans-serif.
@@ -29,6 +34,45 @@ pub fn font(size: u32) -> FontDesc<'static> {
 
 pub fn text(size: u32) -> TextStyle<'static> {
     TextStyle::from(font(size)).color(&BLACK)
+}
+
+/// The legend box every plot uses, upper right: white at `background_alpha` behind labels of
+/// `font_px`.
+pub fn draw_legend<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    background_alpha: f64,
+    font_px: u32,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(background_alpha))
+        .border_style(GREY)
+        .label_font(text(font_px))
+        .draw()
+}
+
+/// The grid and axes of a plan view in millimetres (path and layer plots); the light grid
+/// lines at `grid_alpha`.
+pub fn draw_xy_mesh<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    grid_alpha: f64,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    chart
+        .configure_mesh()
+        .x_desc("x (mm)")
+        .y_desc("y (mm)")
+        .label_style(text(12))
+        .axis_desc_style(text(13))
+        .light_line_style(LIGHT_GREY.mix(grid_alpha))
+        .bold_line_style(LIGHT_GREY.mix(0.9))
+        .x_label_formatter(&|v| fmt_tick(*v))
+        .y_label_formatter(&|v| fmt_tick(*v))
+        .draw()
 }
 
 /// `v` with `sig` significant digits, plain notation between 1e-3 and 1e4, else scientific.
