@@ -347,13 +347,12 @@ impl Interpreter {
     /// cleared) when the line is outside what it models or its numbers would be an error,
     /// which the general path then reports.
     fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
-        let max = self.options.max_value;
-        // Parsed numbers are never NaN; the general path reports a value out of range.
-        if mv.max_abs > max {
+        // The word path's rules for every value (checked once, on the largest) and for F.
+        if !self.in_range(mv.max_abs) {
             return false;
         }
         let feed = mv.get(plain_move::F);
-        if feed.is_some_and(|f| f <= 0.0) {
+        if feed.is_some_and(|f| !is_valid_feed(f)) {
             return false;
         }
         let LineOutput {
@@ -742,11 +741,16 @@ impl Interpreter {
         }
     }
 
+    /// A number within [`Options::max_value`] (NaN is not).
+    fn in_range(&self, v: f64) -> bool {
+        v.abs() <= self.options.max_value
+    }
+
     fn value(&self, w: &Word, ctx: &Ctx<'_>) -> Result<f64, Error> {
         let v = w
             .value
             .ok_or_else(|| ctx.err(w.column, ErrorCode::BadNumber).letter(w.letter))?;
-        if v.abs() <= self.options.max_value {
+        if self.in_range(v) {
             Ok(v)
         } else {
             Err(ctx
@@ -785,7 +789,7 @@ impl Interpreter {
     /// The value of an F word: a number within `max_value` and above zero.
     fn feed_value(&self, w: &Word, ctx: &Ctx<'_>) -> Result<f64, Error> {
         let f = self.value(w, ctx)?;
-        if f.is_nan() || f <= 0.0 {
+        if !is_valid_feed(f) {
             return Err(ctx
                 .err(w.column, ErrorCode::NumberOutOfRange)
                 .letter(b'F')
@@ -809,10 +813,7 @@ impl Interpreter {
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let [f_word, x_word, y_word, z_word, e_word] = params.get_many(*b"FXYZE");
-        let feed = match f_word {
-            Some(w) => Some(self.feed_value(w, ctx)?),
-            None => None,
-        };
+        let feed = f_word.map(|w| self.feed_value(w, ctx)).transpose()?;
         let value = |word: Option<&Word>| word.map(|w| self.value(w, ctx)).transpose();
         let axes = AxisValues {
             x: value(x_word)?,
@@ -1194,6 +1195,11 @@ fn is_known(head: &Head) -> bool {
         b'M' => codes::is_known_m(head.number),
         _ => true,
     }
+}
+
+/// An F value the interpreter accepts: above zero (NaN is not).
+fn is_valid_feed(f: f64) -> bool {
+    f > 0.0
 }
 
 /// `f64::copysign` without std.

@@ -165,7 +165,7 @@ fn parse_general(bytes: &[u8]) -> Option<(f64, usize)> {
     } else {
         slow_path(&bytes[..i])?.abs()
     };
-    Some((if negative { -magnitude } else { magnitude }, i))
+    Some((signed(magnitude, negative), i))
 }
 
 /// Powers of ten 10^0 ..= 10^8 as integers (a digit run is appended to the mantissa by
@@ -197,24 +197,13 @@ fn digit_run(bytes: &[u8], start: usize, mut mantissa: u64) -> (u64, u32, usize)
         let mut word = [0u8; 8];
         word.copy_from_slice(chunk);
         let w = u64::from_le_bytes(word);
-        // A byte is flagged when it is ≥ 0x80, above b'9' or below b'0'. Carries and borrows
-        // only come from flagged bytes and only go upward, so the lowest flag is exact.
-        let flags = (w | w.wrapping_add(LO * 0x46) | w.wrapping_sub(LO * 0x30)) & HI;
-        let n = if flags == 0 {
-            8
-        } else {
-            flags.trailing_zeros() / 8
-        };
+        let n = non_digits(w).trailing_zeros() / 8; // 8 when all eight are digits
         if n == 0 {
             break;
         }
-        // The `n` digit values, moved to the top so that leading positions hold zeros; byte
-        // 0 (the first digit) is the most significant.
-        let d = (w.wrapping_sub(LO * 0x30)) << (8 * (8 - n));
-        let d = (d.wrapping_mul(10).wrapping_add(d >> 8)) & 0x00FF_00FF_00FF_00FF;
-        let d = (d.wrapping_mul(100).wrapping_add(d >> 16)) & 0x0000_FFFF_0000_FFFF;
-        let d = (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xFFFF_FFFF;
-        mantissa = mantissa.wrapping_mul(POW10_U64[n as usize]).wrapping_add(d);
+        mantissa = mantissa
+            .wrapping_mul(POW10_U64[n as usize])
+            .wrapping_add(swar_value(w, n));
         count = count.saturating_add(n);
         i += n as usize;
         if n < 8 {
