@@ -1,9 +1,8 @@
 //! `stepflex inspect`: text and JSON reports, exit codes, stdin, strict mode, the corpus.
 
 mod common;
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 
 fn stepflex(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_stepflex"))
@@ -124,19 +123,8 @@ fn missing_file_exits_2() {
 
 #[test]
 fn reads_standard_input() {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_stepflex"))
-        .args(["inspect", "-", "--json"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"G1 X1 Y1 E1 F600\r\nG1 X2 E2")
-        .unwrap();
-    let v = json_of(&child.wait_with_output().unwrap());
+    let out = common::with_stdin(&["inspect", "-", "--json"], b"G1 X1 Y1 E1 F600\r\nG1 X2 E2");
+    let v = json_of(&out);
     assert_eq!(v["lines"], 2);
     assert_eq!(v["filament_mm"], 2.0);
 }

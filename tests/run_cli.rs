@@ -1,7 +1,7 @@
 //! End-to-end tests of `stepflex run` (issue 5): the full pipeline on the default machine.
 
 mod common;
-use common::{example, run_json, stepflex, temp_dir};
+use common::{example, run_json, stepflex, temp_dir, with_stdin};
 use std::path::{Path, PathBuf};
 
 fn f(v: &serde_json::Value, path: &str) -> f64 {
@@ -219,20 +219,10 @@ fn bad_input_exits_2_with_one_line_and_writes_nothing() {
 
 #[test]
 fn stdin_is_read_with_a_dash() {
-    use std::io::Write;
-    let mut child = stepflex()
-        .args(["run", "-", "--json", "-q", "--ideal"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(b"G21\nG90\nG28\nG1 X3 Y3 F600\n")
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(
+        &["run", "-", "--json", "-q", "--ideal"],
+        b"G21\nG90\nG28\nG1 X3 Y3 F600\n",
+    );
     assert!(out.status.success());
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["steps"]["x"].as_u64().unwrap(), 20);

@@ -1,12 +1,30 @@
 //! Helpers shared by the root package's end-to-end tests.
 #![allow(dead_code)] // each test crate uses a different subset
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output, Stdio};
 
 /// The `stepflex` binary under test.
 pub fn stepflex() -> Command {
     Command::new(env!("CARGO_BIN_EXE_stepflex"))
+}
+
+/// `stepflex ARGS` with `input` on its standard input; its output once it has exited.
+pub fn with_stdin(args: &[&str], input: &[u8]) -> Output {
+    let mut child = stepflex()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("stepflex starts");
+    child
+        .stdin
+        .take()
+        .expect("piped stdin")
+        .write_all(input)
+        .expect("stdin written");
+    child.wait_with_output().expect("stepflex exits")
 }
 
 /// A program of `examples/gcode/`.

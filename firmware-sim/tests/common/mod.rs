@@ -44,26 +44,7 @@ impl Program {
 
     /// G1 to `to` (x, y, z, e absolute logical mm) at `feed_mm_s`.
     pub fn line(&mut self, to: [f64; 4], feed_mm_s: f64) -> &mut Self {
-        let to = Position {
-            x_mm: to[0],
-            y_mm: to[1],
-            z_mm: to[2],
-            e_mm: to[3],
-        };
-        let m = Move {
-            from: self.pos,
-            to,
-            geometry: Geometry::Line,
-            feed_mm_s,
-            rapid: false,
-            kind: kind_of(&self.pos, &to),
-            tool: 0,
-            feature: Default::default(),
-            layer: 0,
-        };
-        self.pos = to;
-        self.push(CommandKind::Move(m));
-        self
+        self.motion(to, Geometry::Line, feed_mm_s)
     }
 
     /// G1 in XY keeping Z and E.
@@ -80,23 +61,29 @@ impl Program {
         sweep_rad: f64,
         feed_mm_s: f64,
     ) -> &mut Self {
+        let radius_mm = (self.pos.x_mm - center[0]).hypot(self.pos.y_mm - center[1]);
+        let geometry = Geometry::Arc {
+            center_x_mm: center[0],
+            center_y_mm: center[1],
+            radius_mm,
+            clockwise: sweep_rad < 0.0,
+            sweep_rad,
+        };
+        self.motion(to, geometry, feed_mm_s)
+    }
+
+    /// A move from the current position to `to` along `geometry`.
+    fn motion(&mut self, to: [f64; 4], geometry: Geometry, feed_mm_s: f64) -> &mut Self {
         let to = Position {
             x_mm: to[0],
             y_mm: to[1],
             z_mm: to[2],
             e_mm: to[3],
         };
-        let radius_mm = (self.pos.x_mm - center[0]).hypot(self.pos.y_mm - center[1]);
         let m = Move {
             from: self.pos,
             to,
-            geometry: Geometry::Arc {
-                center_x_mm: center[0],
-                center_y_mm: center[1],
-                radius_mm,
-                clockwise: sweep_rad < 0.0,
-                sweep_rad,
-            },
+            geometry,
             feed_mm_s,
             rapid: false,
             kind: kind_of(&self.pos, &to),
