@@ -1,6 +1,8 @@
-//! The `stepflex` command line: glue over the library (see `stepflex::cli`).
+//! The `stepflex` command line: glue over the library (`stepflex::Simulation` and friends).
 use std::process::ExitCode;
 
+mod cli;
+
 fn main() -> ExitCode {
-    stepflex::cli::main()
+    cli::main()
 }

@@ -4,8 +4,9 @@
 
 use serde::Serialize;
 
-use crate::compare::ComparisonSummary;
-use crate::cosim::{DiagnosticsReport, PacingStats, RunOutcome};
+use crate::cosim::{DiagnosticsReport, NutModel, PacingStats, RunOutcome};
+use crate::simulation::StructureModel;
+use compare::ComparisonSummary;
 
 /// Steps per axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -49,9 +50,9 @@ pub struct RunSummary {
     pub input: String,
     pub machine: String,
     /// `stepped` (firmware steps through the actuator model) or `ideal` (nuts follow the plan).
-    pub nut_model: &'static str,
+    pub nut_model: NutModel,
     /// `flexible` (the plant) or `rigid` (head = nut).
-    pub structure: &'static str,
+    pub structure: StructureModel,
     pub elements_per_beam: u32,
     pub moves: u64,
     pub blocks: u64,
@@ -94,8 +95,8 @@ pub struct RunSummary {
 pub struct RunSetup {
     pub input: String,
     pub machine: String,
-    pub nut_model: &'static str,
-    pub structure: &'static str,
+    pub nut_model: NutModel,
+    pub structure: StructureModel,
     pub elements_per_beam: u32,
     pub dt_s: f64,
     pub dt_reason: String,

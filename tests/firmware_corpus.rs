@@ -7,13 +7,13 @@
 //! The corpus is `$STEPFLEX_CORPUS` (a missing folder is then a failure), else
 //! `../shared/gcode` next to the workspace (skipped with a message when absent).
 
-use std::{fs::File, io::BufReader, path::PathBuf};
+use std::path::PathBuf;
 
 mod common;
 use common::corpus_dir;
 
-use firmware_sim::{EventSink, PlannedBlock, StepEvent, TravelLimitPolicy};
-use stepflex::cli::steps::{machine_config, run_firmware, SinkStatus};
+use firmware_sim::{EventSink, PlannedBlock, StepEvent};
+use stepflex::{firmware_only, Input, Machine};
 
 /// "1h 32m 43s", "4m 48s", "1 hour 31 minutes", "2d 3h" → seconds.
 fn parse_duration(text: &str) -> Option<f64> {
@@ -133,12 +133,6 @@ impl EventSink for Timing {
     }
 }
 
-impl SinkStatus for Timing {
-    fn check(&mut self) -> std::io::Result<()> {
-        Ok(())
-    }
-}
-
 fn line_of(text: &str, marker: &str) -> Option<u32> {
     text.lines()
         .position(|l| l.trim() == marker)
@@ -157,8 +151,8 @@ fn print_time_within_25_percent_of_slicer_estimates() {
         .collect();
     files.sort();
     assert!(!files.is_empty(), "no .gcode files in {}", dir.display());
-    let mut config = machine_config("modern-cartesian").unwrap();
-    config.travel_limit_policy = TravelLimitPolicy::Off;
+    let machine =
+        Machine::load_with("modern-cartesian", &["firmware.soft_limits=off".into()]).unwrap();
     let mut compared = 0;
     let mut failures = Vec::new();
     println!(
@@ -179,9 +173,9 @@ fn print_time_within_25_percent_of_slicer_estimates() {
         {
             sink.section = Some((line_of(&text, a).unwrap(), line_of(&text, b).unwrap()));
         }
-        let reader = BufReader::new(File::open(path).unwrap());
-        let outcome = run_firmware(reader, &config, &name, &mut sink)
-            .unwrap_or_else(|e| panic!("{name}: {e:#}"));
+        let input = Input::open(path).unwrap();
+        let outcome = firmware_only(&machine, input, gcode::Options::default(), &mut sink)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
         let planned = match (sink.section_start_s, sink.section_end_s) {
             (Some(a), Some(b)) if sink.section.is_some() => b - a,
             _ => outcome.stats.print_time_s,

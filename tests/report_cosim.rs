@@ -5,43 +5,63 @@
 
 use std::path::PathBuf;
 
-use stepflex::cli::run::{execute, RunArgs, RunResult};
-use stepflex::machine;
 use stepflex::report::{self, ReportOptions};
+use stepflex::{Machine, NutModel, Run, Simulation, StructureModel};
 
-fn args(file: &str) -> RunArgs {
-    RunArgs {
+/// Settings of one test run (the CLI's flags that these tests vary).
+#[derive(Debug, Clone)]
+struct Args {
+    file: PathBuf,
+    set: Vec<String>,
+    ideal: bool,
+    rigid_structure: bool,
+    speed: Option<f64>,
+}
+
+fn args(file: &str) -> Args {
+    Args {
         file: PathBuf::from(env!("CARGO_MANIFEST_DIR"))
             .join("examples/gcode")
             .join(file),
-        machine: machine::DEFAULT_PRESET.to_owned(),
         set: Vec::new(),
-        out: None,
-        pace: None,
         ideal: false,
         rigid_structure: false,
-        dt: None,
-        trace_hz: 200.0,
         speed: None,
-        strict: false,
-        json: false,
-        quiet: true,
     }
 }
 
-fn run(a: &RunArgs) -> RunResult {
-    let profile = machine::load(&a.machine, &a.set).unwrap();
-    execute(a, &profile, None).unwrap()
+fn run(a: &Args) -> Run {
+    let machine = Machine::load_with(stepflex::machine::DEFAULT_PRESET, &a.set).unwrap();
+    Simulation::new(&machine)
+        .nut_model(if a.ideal {
+            NutModel::Ideal
+        } else {
+            NutModel::Stepped
+        })
+        .structure(if a.rigid_structure {
+            StructureModel::Rigid
+        } else {
+            StructureModel::Flexible
+        })
+        .deposition_feed_mm_s(a.speed)
+        .run_file(&a.file)
+        .unwrap()
 }
 
-fn keep(name: &str, r: &RunResult, opts: &ReportOptions) {
+fn keep(name: &str, r: &Run, opts: &ReportOptions) {
     let Some(dir) = std::env::var_os("STEPFLEX_REPORT_DIR") else {
-        let rendered = report::render_all(&r.comparison.summary, &r.comparison.plot_data, opts);
+        let rendered = report::render_all(&r.comparison().summary, &r.comparison().plot_data, opts);
         assert!(rendered.is_ok());
         return;
     };
     let dir = PathBuf::from(dir).join(name);
-    report::write_all(&dir, &r.comparison.summary, &r.comparison.plot_data, opts).unwrap();
+    report::write_all(
+        &dir,
+        &r.comparison().summary,
+        &r.comparison().plot_data,
+        opts,
+    )
+    .unwrap();
 }
 
 /// fabathome-model1 runs segments at constant speed without acceleration ramps, so the
@@ -54,7 +74,7 @@ fn keep(name: &str, r: &RunResult, opts: &ReportOptions) {
 #[test]
 fn rectangle_on_the_default_machine() {
     let r = run(&args("rectangle.gcode"));
-    let s = &r.comparison.summary;
+    let s = &r.comparison().summary;
     let b = &s.budget_mm;
     let half_step_mm = 0.150 / 2.0;
     assert!(b.planner.max.unwrap() < 1e-9, "{:?}", b.planner);
@@ -89,11 +109,11 @@ fn rectangle_on_the_default_machine() {
         assert!(near < 0.5, "worst place off the corners: {w:?}");
     }
 
-    let ideal = run(&RunArgs {
+    let ideal = run(&Args {
         ideal: true,
         ..args("rectangle.gcode")
     });
-    let bi = &ideal.comparison.summary.budget_mm;
+    let bi = &ideal.comparison().summary.budget_mm;
     assert!(bi.quantisation.max.unwrap() < 1e-9 && bi.actuator.max.unwrap() < 1e-9);
     let structure_ideal_rms = bi.structure.rms.unwrap();
     eprintln!(
@@ -137,7 +157,7 @@ fn circle_on_the_default_machine() {
     let sagitta_mm = 10.0 * (1.0 - 2.5f64.to_radians().cos());
     for (file, source) in [("circle.gcode", "Arcs"), ("circle-chords.gcode", "Chords")] {
         let r = run(&args(file));
-        let s = &r.comparison.summary;
+        let s = &r.comparison().summary;
         let radial = s.radial_deviation_mm.as_ref().expect("a circle program");
         assert_eq!(format!("{:?}", radial.source), source);
         assert!(

@@ -6,7 +6,13 @@
 use crate::kinematics::PerAxis;
 
 /// What a move outside an axis's travel range does (firmware "soft limits").
+///
+/// The one soft-limit type of stepflex: machine profiles (`firmware.soft_limits`, feature
+/// `serde`) and the command line (`--soft-limits`, feature `clap`) use it as it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum TravelLimitPolicy {
     /// Stop the run with [`crate::FirmwareError::SoftLimit`] naming the source line (default,
     /// as firmware soft endstops do).

@@ -28,13 +28,13 @@
 //! | `errors`, `warnings` | counts |
 //! | `errors_by_code`, `warnings_by_code` | `{ "checksum_mismatch": n, ... }` (stable codes) |
 //! | `error_examples`, `warning_examples` | first ones: `[{line, column, code, message}]` |
-use std::fs::File;
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::{self, BufRead, Write};
 use std::{path::PathBuf, process::ExitCode};
 
-use anyhow::Context;
-use clap::{Args, ValueEnum};
-use gcode::{CommandReader, EMode, Options, Strictness, Summary};
+use clap::Args;
+use gcode::{CommandReader, EMode, Options, Summary};
+
+use super::common::{gcode_options, ReadArgs};
 use serde_json::{json, Value};
 
 #[derive(Debug, Args)]
@@ -44,18 +44,8 @@ pub struct InspectArgs {
     /// Print the report as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Stop at the first G-code error (exit 2) instead of skipping and counting bad lines.
-    #[arg(long)]
-    pub strict: bool,
-    /// E mode assumed for files that never state M82/M83.
-    #[arg(long, value_enum, default_value_t = EModeArg::Absolute)]
-    pub default_e: EModeArg,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum EModeArg {
-    Absolute,
-    Relative,
+    #[command(flatten)]
+    pub read: ReadArgs,
 }
 
 /// What one read of the file gathered.
@@ -71,24 +61,8 @@ struct Inspection {
 
 pub fn run(args: InspectArgs) -> anyhow::Result<ExitCode> {
     let name = args.file.display().to_string();
-    let input: Box<dyn BufRead> = if name == "-" {
-        Box::new(BufReader::with_capacity(64 * 1024, io::stdin().lock()))
-    } else {
-        let file = File::open(&args.file).with_context(|| format!("cannot open {name}"))?;
-        Box::new(BufReader::with_capacity(64 * 1024, file))
-    };
-    let options = Options {
-        strictness: if args.strict {
-            Strictness::Strict
-        } else {
-            Strictness::Lenient
-        },
-        default_e_mode: match args.default_e {
-            EModeArg::Absolute => EMode::Absolute,
-            EModeArg::Relative => EMode::Relative,
-        },
-        ..Options::default()
-    };
+    let input = stepflex::Input::open(&args.file)?.into_reader();
+    let options = gcode_options(&args.read);
     let inspection = inspect(input, options, &name)?;
     let stdout = io::stdout();
     let mut out = stdout.lock();
@@ -110,15 +84,19 @@ fn inspect(input: Box<dyn BufRead>, options: Options, name: &str) -> anyhow::Res
         match item {
             Ok(command) => summary.add(&command),
             Err(e) if e.code == gcode::ErrorCode::Io => {
-                let io = reader.take_io_error();
-                let err = anyhow::anyhow!("{name}: {e}");
-                return Err(match io {
-                    Some(io) => anyhow::Error::new(io).context(err),
-                    None => err,
-                });
+                let io = reader
+                    .take_io_error()
+                    .unwrap_or_else(|| io::Error::other(e.to_string()));
+                return Err(stepflex::Error::io("cannot read", name, io).into());
             }
             // Only strict mode returns G-code errors; lenient mode records them.
-            Err(e) => anyhow::bail!("{name}: {e} [{}]", e.code.name()),
+            Err(e) => {
+                return Err(stepflex::Error::Gcode {
+                    source_name: name.to_string(),
+                    error: e,
+                }
+                .into())
+            }
         }
     }
     Ok(Inspection {

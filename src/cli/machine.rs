@@ -3,7 +3,9 @@ use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
 
-use crate::machine;
+use std::io::Write;
+
+use stepflex::machine;
 
 #[derive(Debug, Args)]
 pub struct MachineArgs {
@@ -27,22 +29,24 @@ pub enum MachineAction {
 }
 
 pub fn run(args: MachineArgs) -> anyhow::Result<ExitCode> {
+    let mut out = std::io::stdout().lock();
     match args.action {
         MachineAction::List => {
             for name in machine::preset_names() {
-                let p = machine::preset(name).expect("listed presets exist");
+                let p = stepflex::Machine::preset(name)?;
                 let default = if name == machine::DEFAULT_PRESET {
                     " (default)"
                 } else {
                     ""
                 };
-                println!("{name}{default}\n    {}", p.description);
+                writeln!(out, "{name}{default}\n    {}", p.profile().description)?;
             }
         }
         MachineAction::Show { name, set } => {
-            let profile = machine::load(&name, &set)?;
-            print!("{}", profile.to_toml());
+            let machine = stepflex::Machine::load_with(&name, &set)?;
+            write!(out, "{}", machine.profile().to_toml())?;
         }
     }
+    out.flush()?;
     Ok(ExitCode::SUCCESS)
 }

@@ -5,101 +5,99 @@
 //! prints a summary (text, or one JSON object with `--json`). With `--out -` the CSV goes to
 //! standard output and the summary to standard error.
 use std::{
-    fs::File,
-    io::{self, BufRead, BufReader, BufWriter, Write},
+    io::{self, BufWriter, Write},
+    ops::ControlFlow,
     path::{Path, PathBuf},
     process::ExitCode,
     time::Instant,
 };
 
-use anyhow::Context;
-use clap::{Args, ValueEnum};
-use firmware_sim::{
-    EventSink, Firmware, MachineConfig, RunStats, StepEvent, Ticks, TravelLimitPolicy,
-};
+use clap::Args;
+use firmware_sim::{EventSink, RunStats, StepEvent, Ticks};
+use stepflex::cosim::DiagnosticsReport;
+use stepflex::firmware_run::{drive, DriverSettings};
+use stepflex::output_dir::AtomicFile;
+use stepflex::Input;
+
+use super::common::{gcode_options, report_gcode_diagnostics, MachineArgs, ReadArgs};
 
 #[derive(Debug, Args)]
 pub struct StepsArgs {
     /// G-code file to run (`-` for standard input).
     pub file: PathBuf,
-    /// Machine: a built-in firmware preset (`fabathome-model1`, `fabathome-model1-accelerated`,
-    /// `modern-cartesian`) or a machine profile name or TOML file.
-    #[arg(long, default_value = "fabathome-model1")]
-    pub machine: String,
-    /// Write every step to this CSV file (`-` for standard output).
+    #[command(flatten)]
+    pub machine: MachineArgs,
+    #[command(flatten)]
+    pub read: ReadArgs,
+    /// Write every step to this CSV file (`-` for standard output); the file appears only
+    /// when the run succeeded.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Print the summary as one JSON object.
     #[arg(long)]
     pub json: bool,
-    /// Override the machine's soft-limit policy (for files sliced for another bed).
-    #[arg(long, value_enum)]
-    pub travel_limits: Option<TravelLimits>,
-}
-
-/// `--travel-limits` values.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum TravelLimits {
-    /// Stop with an error naming the line.
-    Error,
-    /// Move to the nearest point inside the range.
-    Clamp,
-    /// No check.
-    Off,
-}
-
-/// The firmware configuration for `--machine`: a built-in preset, else a machine profile.
-pub fn machine_config(name: &str) -> anyhow::Result<MachineConfig> {
-    if let Some(config) = MachineConfig::preset(name) {
-        return Ok(config);
-    }
-    let profile = crate::machine::load(name, &[]).with_context(|| {
-        format!(
-            "machine '{name}' (built-in presets: {})",
-            MachineConfig::PRESET_NAMES.join(", ")
-        )
-    })?;
-    Ok(profile.firmware_config())
 }
 
 pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
-    let mut config = machine_config(&args.machine)?;
-    if let Some(policy) = args.travel_limits {
-        config.travel_limit_policy = match policy {
-            TravelLimits::Error => TravelLimitPolicy::Error,
-            TravelLimits::Clamp => TravelLimitPolicy::Clamp,
-            TravelLimits::Off => TravelLimitPolicy::Off,
-        };
-    }
-    let name = args.file.display().to_string();
-    let input: Box<dyn BufRead> = if args.file == Path::new("-") {
-        Box::new(BufReader::with_capacity(1 << 18, io::stdin().lock()))
-    } else {
-        let f = File::open(&args.file).with_context(|| format!("cannot open {name}"))?;
-        Box::new(BufReader::with_capacity(1 << 18, f))
-    };
+    let machine = args.machine.load()?;
+    let config = machine.firmware_config();
+    let input = Input::open(&args.file)?;
+    let name = input.name().to_string();
     let csv_to_stdout = args.out.as_deref() == Some(Path::new("-"));
+    if let Some(out) = args.out.as_deref().filter(|_| !csv_to_stdout) {
+        refuse_overwriting_input(out, &args.file)?;
+    }
+    let mut atomic: Option<AtomicFile> = None;
     let writer: Option<Box<dyn Write>> = match &args.out {
         None => None,
-        Some(p) if p == Path::new("-") => Some(Box::new(io::stdout().lock())),
-        Some(p) => Some(Box::new(
-            File::create(p).with_context(|| format!("cannot create {}", p.display()))?,
-        )),
+        Some(_) if csv_to_stdout => Some(Box::new(io::stdout().lock())),
+        Some(p) => {
+            let file = AtomicFile::create(p)?;
+            atomic = Some(file);
+            None
+        }
     };
-    let mut sink = CsvSink::new(writer, config.timer_hz);
-    sink.header()?;
+    let mut sink = match atomic.as_mut() {
+        Some(file) => CsvSink::new(Some(Box::new(file)), config.timer_hz),
+        None => CsvSink::new(writer, config.timer_hz),
+    };
+    sink.header().map_err(|e| out_error(&args.out, e))?;
 
     let started = Instant::now();
-    let outcome = run_firmware(input, &config, &name, &mut sink);
-    sink.finish()?;
-    let outcome = outcome?;
+    let settings = DriverSettings {
+        gcode: gcode_options(&args.read),
+        deposition_feed_mm_s: None,
+        source_name: name.clone(),
+    };
+    let run = drive(
+        input.into_reader(),
+        &config,
+        &settings,
+        &mut sink,
+        |_, sink| {
+            if sink.error.is_some() {
+                ControlFlow::Break(())
+            } else {
+                ControlFlow::Continue(())
+            }
+        },
+    );
+    let finished = sink.finish();
+    drop(sink);
+    let run = run.into_result()?;
+    finished.map_err(|e| out_error(&args.out, e))?;
+    if let Some(file) = atomic {
+        file.commit()?;
+    }
     let wall_s = started.elapsed().as_secs_f64();
+    report_gcode_diagnostics(&run.diagnostics);
 
     let summary = Summary {
         file: &name,
-        machine: &args.machine,
-        lines: outcome.lines,
-        stats: &outcome.stats,
+        machine: &args.machine.name,
+        lines: run.lines,
+        stats: &run.stats,
+        diagnostics: &run.diagnostics,
         wall_s,
     };
     let mut out: Box<dyn Write> = if csv_to_stdout {
@@ -116,55 +114,38 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// What one run produced.
-#[derive(Debug)]
-pub struct Outcome {
-    pub lines: u32,
-    pub stats: RunStats,
+fn out_error(out: &Option<PathBuf>, e: io::Error) -> stepflex::Error {
+    let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
+    stepflex::Error::io("cannot write", path, e)
 }
 
-/// Interpret `input` and run the firmware over it, sending events to `sink`. Errors name the
-/// file and line.
-pub fn run_firmware<R: BufRead, S: EventSink + SinkStatus>(
-    input: R,
-    config: &MachineConfig,
-    name: &str,
-    sink: &mut S,
-) -> anyhow::Result<Outcome> {
-    let mut reader = gcode::CommandReader::new(input, gcode::Options::default());
-    let mut firmware: Firmware = Firmware::new(*config);
-    for command in reader.by_ref() {
-        let command = command.map_err(|e| anyhow::anyhow!("{name}:{}: {e}", e.line))?;
-        firmware
-            .process(&command, sink)
-            .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
-        sink.check()?;
+/// `steps x.gcode --out x.gcode` must not truncate its own input.
+fn refuse_overwriting_input(out: &Path, input: &Path) -> Result<(), stepflex::Error> {
+    if input.as_os_str() == "-" {
+        return Ok(());
     }
-    if let Some(e) = reader.take_io_error() {
-        return Err(anyhow::Error::new(e).context(format!("reading {name}")));
+    let same = match (std::fs::canonicalize(out), std::fs::canonicalize(input)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same {
+        return Err(stepflex::Error::invalid(
+            "--out",
+            format!("{} is the input file; choose another output", out.display()),
+        ));
     }
-    let stats = firmware.finish(sink);
-    sink.check()?;
-    Ok(Outcome {
-        lines: reader.lines(),
-        stats,
-    })
-}
-
-/// A sink that may have failed on output (checked between commands).
-pub trait SinkStatus {
-    fn check(&mut self) -> io::Result<()>;
+    Ok(())
 }
 
 /// Writes `time_s,ticks,axis,direction,line` rows; counts nothing (the firmware counts).
-pub struct CsvSink {
-    writer: Option<BufWriter<Box<dyn Write>>>,
+pub struct CsvSink<'w> {
+    writer: Option<BufWriter<Box<dyn Write + 'w>>>,
     timer_hz: u64,
     error: Option<io::Error>,
     row: Vec<u8>,
 }
 
-impl std::fmt::Debug for CsvSink {
+impl std::fmt::Debug for CsvSink<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("CsvSink")
             .field("writing", &self.writer.is_some())
@@ -173,8 +154,8 @@ impl std::fmt::Debug for CsvSink {
     }
 }
 
-impl CsvSink {
-    pub fn new(writer: Option<Box<dyn Write>>, timer_hz: u32) -> CsvSink {
+impl<'w> CsvSink<'w> {
+    pub fn new(writer: Option<Box<dyn Write + 'w>>, timer_hz: u32) -> CsvSink<'w> {
         CsvSink {
             writer: writer.map(|w| BufWriter::with_capacity(1 << 20, w)),
             timer_hz: u64::from(timer_hz.max(1)),
@@ -198,15 +179,6 @@ impl CsvSink {
             w.flush()?;
         }
         Ok(())
-    }
-}
-
-impl SinkStatus for CsvSink {
-    fn check(&mut self) -> io::Result<()> {
-        match self.error.take() {
-            Some(e) => Err(e),
-            None => Ok(()),
-        }
     }
 }
 
@@ -240,7 +212,7 @@ fn push_seconds(buf: &mut Vec<u8>, ticks: u64, timer_hz: u64) {
     buf.extend_from_slice(&digits);
 }
 
-impl EventSink for CsvSink {
+impl EventSink for CsvSink<'_> {
     #[inline]
     fn step(&mut self, event: StepEvent) {
         let Some(w) = self.writer.as_mut() else {
@@ -290,6 +262,7 @@ pub struct Summary<'a> {
     pub machine: &'a str,
     pub lines: u32,
     pub stats: &'a RunStats,
+    pub diagnostics: &'a DiagnosticsReport,
     pub wall_s: f64,
 }
 
@@ -326,6 +299,8 @@ impl Summary<'_> {
             "held_back_steps": s.held_back_steps,
             "zero_length_moves": s.zero_length_moves,
             "soft_limit_clamps": s.soft_limit_clamps,
+            "gcode_errors": self.diagnostics.errors,
+            "gcode_warnings": self.diagnostics.warnings,
             "wall_s": self.wall_s,
             "steps_per_s": if self.wall_s > 0.0 { total as f64 / self.wall_s } else { 0.0 },
         })
@@ -336,7 +311,11 @@ impl Summary<'_> {
         let total = self.total_steps();
         writeln!(out, "file:               {}", self.file)?;
         writeln!(out, "machine:            {}", self.machine)?;
-        writeln!(out, "lines:              {}", self.lines)?;
+        writeln!(
+            out,
+            "lines:              {} ({} G-code errors, {} warnings)",
+            self.lines, self.diagnostics.errors, self.diagnostics.warnings
+        )?;
         writeln!(out, "moves:              {}", s.moves)?;
         writeln!(out, "blocks:             {}", s.blocks)?;
         writeln!(out, "arcs:               {} ({} chords)", s.arcs, s.chords)?;

@@ -2,11 +2,18 @@
 //! `stepflex sweep merge`, which joins shard CSVs into the CSV of the whole sweep.
 use std::{path::PathBuf, process::ExitCode};
 
+use std::io::{Read, Write};
+use std::sync::Arc;
+
 use anyhow::Context;
 use clap::{Args, Subcommand};
 
-use crate::machine;
-use crate::sweep::{self, heatmap, run, Parameter, Shard, SweepSpec, SweepTable};
+use stepflex::machine;
+use stepflex::output_dir::{write_file_atomic, OutputDir};
+use stepflex::sweep::{self, heatmap, run, Parameter, Shard, SweepSpec, SweepTable};
+
+use super::signals::Signals;
+use super::usage;
 
 #[derive(Debug, Args)]
 #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
@@ -53,6 +60,9 @@ pub struct SweepRunArgs {
     /// Output directory: sweep.csv (case metrics), timing.csv (wall-clock columns), heatmap.svg.
     #[arg(long, default_value = "out/sweep")]
     pub out: PathBuf,
+    /// Replace --out even if it holds files that no stepflex run wrote.
+    #[arg(long)]
+    pub force: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
@@ -68,10 +78,10 @@ pub struct SweepRunArgs {
     pub metric: String,
 }
 
-pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
+pub fn run(args: SweepArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
     match args.command {
         Some(SweepCommand::Merge(m)) => merge(m),
-        None => sweep_run(args.run),
+        None => sweep_run(args.run, signals),
     }
 }
 
@@ -89,27 +99,30 @@ fn merge(args: MergeArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
-    std::fs::write(&args.out, merged.to_csv())
-        .with_context(|| format!("writing {}", args.out.display()))?;
-    println!(
+    write_file_atomic(&args.out, merged.to_csv().as_bytes())?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
         "merged {} cases into {}",
         merged.rows.len(),
         args.out.display()
-    );
+    )?;
+    out.flush()?;
     Ok(ExitCode::SUCCESS)
 }
 
-fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
+fn sweep_run(args: SweepRunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
     let parameters = args
         .set
         .iter()
         .map(|s| Parameter::parse(s))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<stepflex::Result<Vec<_>>>()?;
     for s in &args.speed {
-        anyhow::ensure!(
-            *s > 0.0 && s.is_finite(),
-            "--speed values must be > 0, got {s}"
-        );
+        if !(s.is_finite() && (1e-3..=1e5).contains(s)) {
+            return Err(usage!(
+                "--speed values must be in [0.001, 100000] mm/s, got {s}"
+            ));
+        }
     }
     let heat = args
         .heatmap
@@ -117,7 +130,7 @@ fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
         .map(|h| {
             h.split_once(',')
                 .map(|(x, y)| (x.trim().to_string(), y.trim().to_string()))
-                .ok_or_else(|| anyhow::anyhow!("--heatmap wants X,Y, got '{h}'"))
+                .ok_or_else(|| usage!("--heatmap wants X,Y, got '{h}'"))
         })
         .transpose()?;
     let spec = SweepSpec {
@@ -156,22 +169,39 @@ fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
     };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = args.jobs {
-        anyhow::ensure!(j >= 1, "--jobs must be at least 1");
+        if !(1..=1024).contains(&j) {
+            return Err(usage!("--jobs must be in [1, 1024], got {j}"));
+        }
         pool = pool.num_threads(j);
     }
     let pool = pool.build().context("starting the worker threads")?;
+    // Standard input is read once and shared by every case that names `-`.
+    let stdin: Option<Arc<[u8]>> = if spec.files.iter().any(|f| f.as_os_str() == "-") {
+        let mut bytes = Vec::new();
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut bytes)
+            .map_err(|e| stepflex::Error::io("cannot read", "<stdin>", e))?;
+        Some(bytes.into())
+    } else {
+        None
+    };
+    let staging = OutputDir::create(&args.out, args.force)?;
     let t0 = std::time::Instant::now();
-    let outputs = pool.install(|| run::run_cases(&spec, &cases))?;
+    let outputs =
+        pool.install(|| run::run_cases(&spec, &cases, stdin.as_ref(), &signals.cancel))?;
     let (main, timing) = run::tables(&spec, &outputs);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))?;
-    std::fs::write(args.out.join("sweep.csv"), main.to_csv()).context("writing sweep.csv")?;
-    std::fs::write(args.out.join("timing.csv"), timing.to_csv()).context("writing timing.csv")?;
+    let write = |name: &str, text: &str| -> Result<(), stepflex::Error> {
+        let path = staging.path().join(name);
+        std::fs::write(&path, text).map_err(|e| stepflex::Error::io("cannot write", path, e))
+    };
+    write("sweep.csv", &main.to_csv())?;
+    write("timing.csv", &timing.to_csv())?;
     if let Some((x, y)) = heat {
         let map = heatmap::heatmap(&main, &x, &y, &args.metric)?;
-        std::fs::write(args.out.join("heatmap.svg"), map.to_svg())
-            .context("writing heatmap.svg")?;
+        write("heatmap.svg", &map.to_svg())?;
     }
+    staging.commit()?;
     let clamped = main
         .rows
         .iter()
@@ -183,13 +213,16 @@ fn sweep_run(args: SweepRunArgs) -> anyhow::Result<ExitCode> {
              (column clamped_blocks); raise them with --set, e.g. axes.x.max_velocity_mm_s=60 and axes.x.max_step_rate_hz (same for y)"
         );
     }
-    println!(
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
         "{} of {} cases on {} threads in {:.1} s; wrote {}",
         cases.len(),
         all.len(),
         pool.current_num_threads(),
         t0.elapsed().as_secs_f64(),
         args.out.join("sweep.csv").display()
-    );
+    )?;
+    out.flush()?;
     Ok(ExitCode::SUCCESS)
 }

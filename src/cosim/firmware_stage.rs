@@ -1,13 +1,16 @@
 //! The firmware thread: G-code → interpreter → firmware → batches of events on the channel.
 
 use std::io::BufRead;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::ops::ControlFlow;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
 use crossbeam_channel::Sender;
-use firmware_sim::{DwellEvent, EventSink, Firmware, MachineConfig, PlannedBlock, StepEvent};
-use gcode::{CommandKind, MoveKind};
+use firmware_sim::{DwellEvent, EventSink, MachineConfig, PlannedBlock, StepEvent};
+use gcode::CommandKind;
+
+use crate::firmware_run::{drive, DriverSettings};
 
 use super::batch::{Batch, FirmwareMessage, MarkEvent};
 use super::FirmwareReport;
@@ -24,11 +27,8 @@ pub const BATCH_MARKS: usize = 256;
 #[derive(Debug, Clone)]
 pub struct FirmwareStageConfig {
     pub machine: MachineConfig,
-    pub gcode_options: gcode::Options,
-    /// Absolute feed for every deposition move, mm/s (`--speed`), instead of the file's.
-    pub deposition_feed_mm_s: Option<f64>,
-    /// Name of the input for messages.
-    pub source_name: String,
+    /// How the driver loop reads the program.
+    pub driver: DriverSettings,
 }
 
 /// Collects firmware output into batches and sends them (blocking when the channel is full).
@@ -79,12 +79,14 @@ impl EventSink for BatchSink {
     }
 }
 
-/// Run the whole program; the last message is always `End` (unless the receiver is gone).
+/// Run the whole program; the last message is always `End` (unless the receiver is gone, or
+/// `cancel` was raised: then the thread stops at the next command).
 pub fn run_firmware(
     input: Box<dyn BufRead + Send>,
     cfg: FirmwareStageConfig,
     tx: Sender<FirmwareMessage>,
     bytes_read: Arc<AtomicU64>,
+    cancel: Arc<AtomicBool>,
 ) {
     let started = Instant::now();
     let mut sink = BatchSink {
@@ -93,46 +95,35 @@ pub fn run_firmware(
         steps_sent: 0,
         disconnected: false,
     };
-    let mut fw: Box<Firmware> = Box::new(Firmware::new(cfg.machine));
     let counting = CountingReader {
         inner: input,
         bytes: bytes_read,
     };
-    let mut reader = gcode::CommandReader::new(counting, cfg.gcode_options);
-    let mut error: Option<String> = None;
-    let mut moves = 0u64;
-    for item in reader.by_ref() {
-        let mut command = match item {
-            Ok(c) => c,
-            Err(e) => {
-                error = Some(format!("{}: {e}", cfg.source_name));
-                break;
+    let run = drive(
+        counting,
+        &cfg.machine,
+        &cfg.driver,
+        &mut sink,
+        |command, sink| {
+            if sink.disconnected || cancel.load(Ordering::Relaxed) {
+                return ControlFlow::Break(());
             }
-        };
-        if let CommandKind::Move(mv) = &mut command.kind {
-            moves += 1;
-            if let (Some(feed), MoveKind::Deposition) = (cfg.deposition_feed_mm_s, mv.kind) {
-                mv.feed_mm_s = feed;
+            if let CommandKind::Move(mv) = &command.kind {
+                sink.push_mark(MarkEvent::Move(Box::new(*mv), command.line));
             }
-            sink.push_mark(MarkEvent::Move(Box::new(*mv), command.line));
-        }
-        if let Err(e) = fw.process(&command, &mut sink) {
-            error = Some(format!("{}: {e}", cfg.source_name));
-            break;
-        }
-        if sink.disconnected {
-            return;
-        }
+            ControlFlow::Continue(())
+        },
+    );
+    if sink.disconnected || cancel.load(Ordering::Relaxed) {
+        return;
     }
-    let stats = fw.finish(&mut sink);
     sink.flush();
-    let diagnostics = super::DiagnosticsReport::from_reader(&reader, &cfg.source_name);
     let report = FirmwareReport {
-        stats,
+        stats: run.stats,
         steps_sent: sink.steps_sent,
-        moves,
-        error,
-        diagnostics,
+        moves: run.moves,
+        error: run.error,
+        diagnostics: run.diagnostics,
         wall_s: started.elapsed().as_secs_f64(),
     };
     let _ = tx.send(FirmwareMessage::End(Box::new(report)));

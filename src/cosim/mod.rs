@@ -27,7 +27,7 @@ pub use structure::{Deflection, FlexibleStructure, RigidStructure, Structure};
 pub use timestep::choose_dt_s;
 
 use std::io::BufRead;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -81,13 +81,13 @@ impl DiagnosticsReport {
 }
 
 /// What the firmware thread reports at the end.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct FirmwareReport {
     pub stats: firmware_sim::RunStats,
     pub steps_sent: u64,
     pub moves: u64,
     /// The error that stopped the run, naming the file and line.
-    pub error: Option<String>,
+    pub error: Option<crate::Error>,
     pub diagnostics: DiagnosticsReport,
     pub wall_s: f64,
 }
@@ -108,7 +108,7 @@ pub struct RunOptions {
 }
 
 /// What a co-simulation measured about itself (the comparison is the recorder's).
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RunOutcome {
     pub firmware: FirmwareReport,
     pub steps_received: [u64; 4],
@@ -133,6 +133,8 @@ struct ChannelSink {
     tx: crossbeam_channel::Sender<Vec<RecorderItem>>,
     buf: Vec<RecorderItem>,
     samples: u64,
+    /// The recorder went away (it failed or the run was cancelled).
+    disconnected: bool,
 }
 
 /// Samples per recorder message; with the channel bound below this caps the samples in flight
@@ -145,7 +147,10 @@ impl ChannelSink {
             return true;
         }
         let items = std::mem::replace(&mut self.buf, Vec::with_capacity(RECORDER_BATCH));
-        self.tx.send(items).is_ok()
+        if self.tx.send(items).is_err() {
+            self.disconnected = true;
+        }
+        !self.disconnected
     }
 }
 
@@ -160,53 +165,99 @@ impl SampleSink for ChannelSink {
     fn commanded_move(&mut self, mv: gcode::Move, line: u32) {
         self.buf.push(RecorderItem::Move(Box::new(mv), line));
     }
+    fn stopped(&self) -> bool {
+        self.disconnected
+    }
 }
 
 /// Run a program through firmware, actuators and structure; every sample goes to `recorder`
-/// on the calling thread. `progress` is told the input bytes consumed so far.
+/// (and to `observer`) on the calling thread. `progress` is told the input bytes consumed so
+/// far.
+///
+/// Failure of any stage stops every stage: an error on this thread (the recorder's trace
+/// cannot be written, the observer asks to stop) raises `cancel` and drops the receiving end
+/// of the sample channel, so the plant thread's next send fails and it returns, which drops
+/// its receiver and ends the firmware thread in turn. `cancel` may also be raised from
+/// outside (a signal handler): the run then ends with [`crate::Error::Cancelled`].
 pub fn run(
     input: Box<dyn BufRead + Send>,
     opts: RunOptions,
     recorder: &mut Recorder,
+    observer: &mut dyn FnMut(&SampleRecord),
+    cancel: Arc<AtomicBool>,
     mut progress: impl FnMut(u64),
-) -> anyhow::Result<RunOutcome> {
+) -> crate::Result<RunOutcome> {
     let started = Instant::now();
     let (fw_tx, fw_rx) = crossbeam_channel::bounded::<FirmwareMessage>(opts.channel_batches);
     let (rec_tx, rec_rx) = crossbeam_channel::bounded::<Vec<RecorderItem>>(8);
     let bytes_read = Arc::new(AtomicU64::new(0));
 
-    std::thread::scope(|scope| -> anyhow::Result<RunOutcome> {
+    std::thread::scope(|scope| -> crate::Result<RunOutcome> {
         let fw_cfg = opts.firmware.clone();
         let bytes = bytes_read.clone();
+        let fw_cancel = cancel.clone();
         let firmware = std::thread::Builder::new()
             .name("firmware".into())
             .spawn_scoped(scope, move || {
-                firmware_stage::run_firmware(input, fw_cfg, fw_tx, bytes)
+                firmware_stage::run_firmware(input, fw_cfg, fw_tx, bytes, fw_cancel)
+            })
+            .map_err(|e| {
+                crate::Error::Internal(format!("cannot start the firmware thread: {e}"))
             })?;
 
         let plant_opts = opts.clone();
+        let plant_cancel = cancel.clone();
         let plant = std::thread::Builder::new()
             .name("plant".into())
-            .spawn_scoped(scope, move || plant_thread(plant_opts, fw_rx, rec_tx))?;
+            .spawn_scoped(scope, move || {
+                plant_thread(plant_opts, fw_rx, rec_tx, plant_cancel)
+            })
+            .map_err(|e| crate::Error::Internal(format!("cannot start the plant thread: {e}")))?;
 
         // Recorder: this thread.
         let tick = crossbeam_channel::tick(std::time::Duration::from_millis(100));
+        let mut failure: Option<crate::Error> = None;
         loop {
             crossbeam_channel::select! {
                 recv(rec_rx) -> msg => match msg {
-                    Ok(items) => recorder.consume(items)?,
+                    Ok(items) => {
+                        for item in &items {
+                            if let RecorderItem::Sample(s) = item {
+                                observer(s);
+                            }
+                        }
+                        if let Err(e) = recorder.consume(items) {
+                            failure = Some(e);
+                            break;
+                        }
+                    }
                     Err(_) => break,
                 },
-                recv(tick) -> _ => progress(bytes_read.load(Ordering::Relaxed)),
+                recv(tick) -> _ => {
+                    progress(bytes_read.load(Ordering::Relaxed));
+                    if cancel.load(Ordering::Relaxed) {
+                        break;
+                    }
+                }
             }
         }
+        if failure.is_some() || cancel.load(Ordering::Relaxed) {
+            cancel.store(true, Ordering::Relaxed);
+        }
+        // Unblock a plant thread waiting to send: its next send fails and it stops.
+        drop(rec_rx);
         progress(bytes_read.load(Ordering::Relaxed));
-        firmware
-            .join()
-            .map_err(|_| anyhow::anyhow!("the firmware thread panicked"))?;
-        let mut outcome = plant
-            .join()
-            .map_err(|_| anyhow::anyhow!("the plant thread panicked"))??;
+        let firmware_joined = firmware.join();
+        let plant_joined = plant.join();
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        if cancel.load(Ordering::Relaxed) {
+            return Err(crate::Error::Cancelled);
+        }
+        firmware_joined.map_err(|_| crate::Error::WorkerPanicked { thread: "firmware" })?;
+        let mut outcome =
+            plant_joined.map_err(|_| crate::Error::WorkerPanicked { thread: "plant" })??;
         outcome.wall_s = started.elapsed().as_secs_f64();
         Ok(outcome)
     })
@@ -216,12 +267,14 @@ fn plant_thread(
     opts: RunOptions,
     rx: crossbeam_channel::Receiver<FirmwareMessage>,
     tx: crossbeam_channel::Sender<Vec<RecorderItem>>,
-) -> anyhow::Result<RunOutcome> {
+    cancel: Arc<AtomicBool>,
+) -> crate::Result<RunOutcome> {
     let cfg = opts.plant.clone();
     let mut sink = ChannelSink {
         tx,
         buf: Vec::with_capacity(RECORDER_BATCH),
         samples: 0,
+        disconnected: false,
     };
     let pacer = Pacer::new(opts.pace);
     let outcome = match &opts.mechanism {
@@ -232,13 +285,20 @@ fn plant_thread(
                 (cfg.start_x_mm - cfg.origin_x_mm) * 1e-3,
                 (cfg.start_y_mm - cfg.origin_y_mm) * 1e-3,
             )?;
-            drive(PlantStage::new(cfg, structure, pacer), &opts, rx, &mut sink)
+            drive(
+                PlantStage::new(cfg, structure, pacer),
+                &opts,
+                rx,
+                &mut sink,
+                &cancel,
+            )
         }
         None => drive(
             PlantStage::new(cfg, RigidStructure, pacer),
             &opts,
             rx,
             &mut sink,
+            &cancel,
         ),
     }?;
     sink.flush();
@@ -250,8 +310,12 @@ fn drive<S: Structure>(
     opts: &RunOptions,
     rx: crossbeam_channel::Receiver<FirmwareMessage>,
     sink: &mut ChannelSink,
-) -> anyhow::Result<RunOutcome> {
+    cancel: &AtomicBool,
+) -> crate::Result<RunOutcome> {
     for msg in rx.iter() {
+        if sink.disconnected || cancel.load(Ordering::Relaxed) {
+            return Err(crate::Error::Cancelled);
+        }
         match msg {
             FirmwareMessage::Batch(batch) => stage.consume(batch, sink)?,
             FirmwareMessage::End(report) => {
@@ -273,5 +337,10 @@ fn drive<S: Structure>(
             }
         }
     }
-    anyhow::bail!("the firmware thread ended without a report")
+    if sink.disconnected || cancel.load(Ordering::Relaxed) {
+        return Err(crate::Error::Cancelled);
+    }
+    Err(crate::Error::Internal(
+        "the firmware thread ended without a report".into(),
+    ))
 }

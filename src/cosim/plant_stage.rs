@@ -16,13 +16,25 @@ use super::structure::Structure;
 use super::{Pacer, SampleRecord};
 
 /// How the nuts follow the firmware.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum NutModel {
     /// Steps drive the stepper/leadscrew actuator model (quantised, with nut dynamics).
+    #[default]
     Stepped,
     /// The nuts follow the planned trajectory exactly (no quantisation: the paper's
     /// assumption), isolating the structural deviation.
     Ideal,
+}
+
+impl NutModel {
+    /// `stepped` or `ideal`, as in the summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            NutModel::Stepped => "stepped",
+            NutModel::Ideal => "ideal",
+        }
+    }
 }
 
 /// Fixed parameters of the plant stage.
@@ -45,6 +57,10 @@ pub struct PlantStageConfig {
 pub trait SampleSink {
     fn sample(&mut self, s: SampleRecord);
     fn commanded_move(&mut self, mv: gcode::Move, line: u32);
+    /// Whether the consumer went away: the stage then stops computing samples.
+    fn stopped(&self) -> bool {
+        false
+    }
 }
 
 /// State of the plant thread between batches.
@@ -114,7 +130,7 @@ impl<S: Structure> PlantStage<S> {
     }
 
     /// Consume one batch, computing every sample whose inputs are now complete.
-    pub fn consume(&mut self, batch: Batch, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    pub fn consume(&mut self, batch: Batch, out: &mut impl SampleSink) -> crate::Result<()> {
         let mut marks = batch.marks.into_iter().peekable();
         for (i, step) in batch.steps.iter().enumerate() {
             while let Some(mark) = marks.next_if(|m| m.before_step <= i) {
@@ -129,14 +145,17 @@ impl<S: Structure> PlantStage<S> {
     }
 
     /// The program ended at `end_s`: compute samples up to and including it.
-    pub fn finish(&mut self, end_s: f64, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    pub fn finish(&mut self, end_s: f64, out: &mut impl SampleSink) -> crate::Result<()> {
         while self.next_sample_s() <= end_s {
+            if out.stopped() {
+                return Err(crate::Error::Cancelled);
+            }
             self.sample(out)?;
         }
         Ok(())
     }
 
-    fn mark(&mut self, event: MarkEvent, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    fn mark(&mut self, event: MarkEvent, out: &mut impl SampleSink) -> crate::Result<()> {
         match event {
             MarkEvent::Move(mv, line) => out.commanded_move(*mv, line),
             MarkEvent::Block(block) => {
@@ -174,7 +193,7 @@ impl<S: Structure> PlantStage<S> {
         self.homing_jumps
     }
 
-    fn step(&mut self, step: &StepEvent, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    fn step(&mut self, step: &StepEvent, out: &mut impl SampleSink) -> crate::Result<()> {
         let t_s = step.tick.as_seconds(self.cfg.timer_hz);
         self.run_until(t_s, out)?;
         let axis = step.axis.index();
@@ -190,14 +209,17 @@ impl<S: Structure> PlantStage<S> {
     }
 
     /// Compute every sample strictly before `t_s`.
-    fn run_until(&mut self, t_s: f64, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    fn run_until(&mut self, t_s: f64, out: &mut impl SampleSink) -> crate::Result<()> {
         while self.next_sample_s() < t_s {
+            if out.stopped() {
+                return Err(crate::Error::Cancelled);
+            }
             self.sample(out)?;
         }
         Ok(())
     }
 
-    fn sample(&mut self, out: &mut impl SampleSink) -> anyhow::Result<()> {
+    fn sample(&mut self, out: &mut impl SampleSink) -> crate::Result<()> {
         let t_s = self.next_sample_s();
         self.pacer.wait_for(t_s);
         let plan = self.planned.state_at(t_s);

@@ -2,8 +2,9 @@
 
 use std::collections::VecDeque;
 use std::io::Write;
+use std::path::PathBuf;
 
-use crate::compare::{Comparison, ComparisonOptions, ComparisonOutput, Point, Sample};
+use compare::{Comparison, ComparisonOptions, ComparisonOutput, Point, Sample};
 
 use super::{RecorderItem, SampleRecord};
 
@@ -25,6 +26,8 @@ pub struct Recorder {
     pending: VecDeque<(u32, u64)>,
     current_move: u64,
     trace: Option<Box<dyn Write + Send>>,
+    /// Where the trace goes, for messages.
+    trace_path: PathBuf,
     trace_every: u64,
     samples: u64,
     last: Option<SampleRecord>,
@@ -39,27 +42,33 @@ impl std::fmt::Debug for Recorder {
 }
 
 impl Recorder {
-    /// `trace`: where `trace.csv` goes (the header is written here), if anywhere.
+    /// `trace`: the writer of `trace.csv` and its path (for messages), if anywhere. The
+    /// header is written here.
     pub fn new(
         opts: RecorderOptions,
-        trace: Option<Box<dyn Write + Send>>,
-    ) -> anyhow::Result<Self> {
-        let mut trace = trace;
+        trace: Option<(Box<dyn Write + Send>, PathBuf)>,
+    ) -> crate::Result<Self> {
+        let (mut trace, trace_path) = match trace {
+            Some((w, path)) => (Some(w), path),
+            None => (None, PathBuf::from("trace.csv")),
+        };
         if let Some(w) = trace.as_mut() {
-            writeln!(w, "{TRACE_HEADER}")?;
+            writeln!(w, "{TRACE_HEADER}")
+                .map_err(|e| crate::Error::io("cannot write", &trace_path, e))?;
         }
         Ok(Self {
             comparison: Comparison::new(opts.comparison),
             pending: VecDeque::new(),
             current_move: 0,
             trace,
+            trace_path,
             trace_every: opts.trace_every.max(1),
             samples: 0,
             last: None,
         })
     }
 
-    pub fn consume(&mut self, items: Vec<RecorderItem>) -> anyhow::Result<()> {
+    pub fn consume(&mut self, items: Vec<RecorderItem>) -> crate::Result<()> {
         for item in items {
             match item {
                 RecorderItem::Move(mv, line) => {
@@ -72,7 +81,7 @@ impl Recorder {
         Ok(())
     }
 
-    fn sample(&mut self, s: &SampleRecord) -> anyhow::Result<()> {
+    fn sample(&mut self, s: &SampleRecord) -> crate::Result<()> {
         // Moves arrive in line order and at most one per line: the move being executed is the
         // last one whose line is not after the running block's line.
         while let Some(&(line, index)) = self.pending.front() {
@@ -96,7 +105,8 @@ impl Recorder {
         });
         if self.samples % self.trace_every == 0 {
             if let Some(w) = self.trace.as_mut() {
-                write_row(w, s)?;
+                write_row(w, s)
+                    .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
             }
         }
         self.samples += 1;
@@ -110,14 +120,16 @@ impl Recorder {
     }
 
     /// Flush the trace (including the last sample) and finish the comparison.
-    pub fn finish(mut self) -> anyhow::Result<ComparisonOutput> {
+    pub fn finish(mut self) -> crate::Result<ComparisonOutput> {
         if let Some(mut w) = self.trace.take() {
             if let Some(last) = self.last {
                 if (self.samples - 1) % self.trace_every != 0 {
-                    write_row(&mut w, &last)?;
+                    write_row(&mut w, &last)
+                        .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
                 }
             }
-            w.flush()?;
+            w.flush()
+                .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
         }
         Ok(self.comparison.finish())
     }

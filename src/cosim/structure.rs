@@ -15,7 +15,7 @@ pub trait Structure: Send {
     /// Advance to `t_s` (one step after the previous call) with the nuts in `x`, `y`
     /// (positions in the structure's frame: from lateral beam 1 and from the lateral beams'
     /// node 1, m).
-    fn advance(&mut self, t_s: f64, x: &NutState, y: &NutState) -> anyhow::Result<Deflection>;
+    fn advance(&mut self, t_s: f64, x: &NutState, y: &NutState) -> crate::Result<Deflection>;
 
     /// Samples at which a contact point lay beyond a beam end and was held at the end.
     fn clamped_samples(&self) -> u64 {
@@ -28,7 +28,7 @@ pub trait Structure: Send {
 pub struct RigidStructure;
 
 impl Structure for RigidStructure {
-    fn advance(&mut self, _t_s: f64, _x: &NutState, _y: &NutState) -> anyhow::Result<Deflection> {
+    fn advance(&mut self, _t_s: f64, _x: &NutState, _y: &NutState) -> crate::Result<Deflection> {
         Ok(Deflection::default())
     }
 }
@@ -47,7 +47,7 @@ pub struct FlexibleStructure {
 
 impl FlexibleStructure {
     /// Start at rest with the nuts at (`x_m`, `y_m`) in the structure's frame.
-    pub fn new(spec: &plant::MechanismSpec, dt_s: f64, x_m: f64, y_m: f64) -> anyhow::Result<Self> {
+    pub fn new(spec: &plant::MechanismSpec, dt_s: f64, x_m: f64, y_m: f64) -> crate::Result<Self> {
         // Positions and forces only: the co-simulation reports no energies.
         let opts = plant::SimOptions {
             energies: false,
@@ -59,7 +59,7 @@ impl FlexibleStructure {
             &plant::LeadscrewState::at_rest(x_m, y_m),
             opts,
         )
-        .map_err(|e| anyhow::anyhow!("cannot build the plant: {e}"))?;
+        .map_err(crate::Error::Plant)?;
         Ok(Self {
             sim,
             x_max_m: spec.central.length_m,
@@ -71,7 +71,7 @@ impl FlexibleStructure {
 }
 
 impl Structure for FlexibleStructure {
-    fn advance(&mut self, t_s: f64, x: &NutState, y: &NutState) -> anyhow::Result<Deflection> {
+    fn advance(&mut self, t_s: f64, x: &NutState, y: &NutState) -> crate::Result<Deflection> {
         if t_s <= self.sim.time_s() {
             // The first sample is the initial state at rest.
             return Ok(Deflection::default());
@@ -91,10 +91,7 @@ impl Structure for FlexibleStructure {
             vy_m_s: y.velocity_m_s,
             ay_m_s2: y.acceleration_m_s2,
         };
-        let out = self
-            .sim
-            .step(&input)
-            .map_err(|e| anyhow::anyhow!("plant failed at t = {t_s:.6} s: {e}"))?;
+        let out = self.sim.step(&input).map_err(crate::Error::Plant)?;
         self.last = out;
         Ok(Deflection {
             x_m: out.head_deformation_x_m,

@@ -4,12 +4,14 @@
 mod overrides;
 mod presets;
 mod profile;
+mod resolved;
 mod to_stages;
 mod validate;
 
 pub use overrides::apply_overrides;
 pub use presets::{preset, preset_names, preset_toml, DEFAULT_PRESET};
 pub use profile::*;
+pub use resolved::Machine;
 pub use validate::validate;
 
 use std::path::Path;

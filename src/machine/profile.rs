@@ -67,17 +67,8 @@ impl Acceleration {
     }
 }
 
-/// What the firmware does with a move outside the travel limits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SoftLimits {
-    /// Stop the run with an error naming the line (firmware soft limits).
-    Error,
-    /// Clamp the target into the travel range (and count it).
-    Clamp,
-    /// No limit check (files sliced for another bed).
-    Off,
-}
+/// What the firmware does with a move outside the travel limits (`error`, `clamp`, `off`).
+pub use firmware_sim::TravelLimitPolicy as SoftLimits;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

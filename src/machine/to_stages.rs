@@ -1,9 +1,9 @@
 //! A profile as each stage wants it: the firmware's `MachineConfig`, the actuators' parameters.
 
-use firmware_sim::{AccelerationMode, AxisConfig, CornerModel, MachineConfig, TravelLimitPolicy};
+use firmware_sim::{AccelerationMode, AxisConfig, CornerModel, MachineConfig};
 use plant::actuator::ActuatorParams;
 
-use super::{Axis, MachineProfile, SoftLimits};
+use super::{Axis, MachineProfile};
 
 impl MachineProfile {
     /// The firmware's configuration (mm, mm/s, ticks).
@@ -44,11 +44,7 @@ impl MachineProfile {
             min_feed_mm_s: 0.0,
             min_travel_feed_mm_s: 0.0,
             arc_tolerance_mm: fw.arc_tolerance_mm,
-            travel_limit_policy: match fw.soft_limits {
-                SoftLimits::Error => TravelLimitPolicy::Error,
-                SoftLimits::Clamp => TravelLimitPolicy::Clamp,
-                SoftLimits::Off => TravelLimitPolicy::Off,
-            },
+            travel_limit_policy: fw.soft_limits,
         }
     }
 

@@ -11,17 +11,24 @@ pub struct Parameter {
 
 impl Parameter {
     /// Parse `key=v1,v2,...`.
-    pub fn parse(text: &str) -> anyhow::Result<Self> {
-        let (key, values) = text
-            .split_once('=')
-            .ok_or_else(|| anyhow::anyhow!("--set wants KEY=V1,V2,..., got '{text}'"))?;
+    pub fn parse(text: &str) -> crate::Result<Self> {
+        let (key, values) = text.split_once('=').ok_or_else(|| {
+            crate::Error::invalid("sweep", format!("--set wants KEY=V1,V2,..., got '{text}'"))
+        })?;
         let key = key.trim();
-        anyhow::ensure!(!key.is_empty(), "--set '{text}': empty key");
+        if key.is_empty() {
+            return Err(crate::Error::invalid(
+                "sweep",
+                format!("--set '{text}': empty key"),
+            ));
+        };
         let values: Vec<String> = values.split(',').map(|v| v.trim().to_string()).collect();
-        anyhow::ensure!(
-            values.iter().all(|v| !v.is_empty()),
-            "--set '{text}': empty value in the list"
-        );
+        if !(values.iter().all(|v| !v.is_empty())) {
+            return Err(crate::Error::invalid(
+                "sweep",
+                format!("--set '{text}': empty value in the list"),
+            ));
+        };
         Ok(Parameter {
             key: key.to_string(),
             values,

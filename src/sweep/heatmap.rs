@@ -1,23 +1,26 @@
 //! Heat map of one metric over two parameter columns of a sweep table (Fig. 8 style).
 
-use crate::paper::heatmap::HeatMap;
+use report::heatmap::HeatMap;
 
 use super::table::{SweepTable, CASE_COLUMN};
 
 /// Default metric of the heat map.
 pub const DEFAULT_METRIC: &str = "contour_error_mm.deposition.head.max";
 
-fn column_cells(table: &SweepTable, column: &str) -> anyhow::Result<Vec<String>> {
+fn column_cells(table: &SweepTable, column: &str) -> crate::Result<Vec<String>> {
     if column == CASE_COLUMN {
         return Ok(table.rows.iter().map(|r| r.case.to_string()).collect());
     }
     if let Some(k) = table.params.iter().position(|p| p == column) {
         return Ok(table.rows.iter().map(|r| r.params[k].clone()).collect());
     }
-    anyhow::bail!(
-        "no parameter column '{column}' (columns: {})",
-        table.params.join(", ")
-    )
+    Err(crate::Error::invalid(
+        "sweep",
+        format!(
+            "no parameter column '{column}' (columns: {})",
+            table.params.join(", ")
+        ),
+    ))
 }
 
 /// Distinct values in order of first appearance (case order follows the command line).
@@ -33,11 +36,13 @@ fn distinct(cells: &[String]) -> Vec<String> {
 
 /// Heat map of `metric` with `x` along the columns and `y` along the rows; where other
 /// parameters vary too, each cell shows the maximum over them (and the title says so).
-pub fn heatmap(table: &SweepTable, x: &str, y: &str, metric: &str) -> anyhow::Result<HeatMap> {
-    anyhow::ensure!(
-        table.metrics.iter().any(|m| m == metric),
-        "no metric column '{metric}'"
-    );
+pub fn heatmap(table: &SweepTable, x: &str, y: &str, metric: &str) -> crate::Result<HeatMap> {
+    if !(table.metrics.iter().any(|m| m == metric)) {
+        return Err(crate::Error::invalid(
+            "sweep",
+            format!("no metric column '{metric}'"),
+        ));
+    };
     let xs = column_cells(table, x)?;
     let ys = column_cells(table, y)?;
     let (cols, rows) = (distinct(&xs), distinct(&ys));

@@ -1,7 +1,7 @@
 //! Design sweeps: cases from parameter lists, run in parallel through the full pipeline.
 //!
 //! [`cases`] expands files × `--set` lists × speeds into a deterministic case list,
-//! [`shard`] picks one shard of it, [`run`] executes cases through `cli::run::execute` on a
+//! [`shard`] picks one shard of it, [`run`] executes cases through [`crate::Simulation`] on a
 //! rayon pool, [`flatten`] turns each summary into dotted numeric columns, [`table`] writes,
 //! reads and merges the CSV, [`heatmap`] draws two parameters against one metric.
 

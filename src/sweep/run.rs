@@ -1,17 +1,18 @@
-//! Run sweep cases in parallel through the full pipeline (`cli::run::execute`, quiet, no
+//! Run sweep cases in parallel through the full pipeline ([`crate::Simulation`], quiet, no
 //! trace) and turn each summary into a table row.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use anyhow::Context;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
 use rayon::prelude::*;
 
 use super::flatten::{cell, is_timing, numeric_leaves};
 use super::table::{Row, SweepTable, SPEED_COLUMN};
 use super::{SweepCase, SweepSpec};
-use crate::cli::run::{execute, RunArgs};
-use crate::machine;
+use crate::{Input, Machine, NutModel, Simulation};
 
 /// The metrics and timing of one case.
 #[derive(Debug, Clone)]
@@ -23,28 +24,22 @@ pub struct CaseOutput {
     pub timing: Vec<(String, f64)>,
 }
 
-/// `stepflex run` arguments for one case.
-pub fn run_args(spec: &SweepSpec, case: &SweepCase) -> RunArgs {
-    RunArgs {
-        file: case.file.clone(),
-        machine: spec.machine.clone(),
-        set: case.set_args(),
-        out: None,
-        pace: None,
-        ideal: spec.ideal,
-        rigid_structure: false,
-        dt: None,
-        trace_hz: 200.0,
-        speed: case.speed_mm_s,
-        strict: false,
-        json: false,
-        quiet: true,
-    }
+/// The machine of one case: the sweep's machine with the case's overrides.
+pub fn case_machine(spec: &SweepSpec, case: &SweepCase) -> crate::Result<Machine> {
+    Machine::load_with(&spec.machine, &case.set_args()).map_err(crate::Error::from)
 }
 
-/// Run one case.
-pub fn run_case(spec: &SweepSpec, case: &SweepCase) -> anyhow::Result<CaseOutput> {
-    let args = run_args(spec, case);
+/// Run one case through the facade: quiet, no trace. `stdin` is the program read once from
+/// standard input, for cases whose file is `-`.
+pub fn run_case(
+    spec: &SweepSpec,
+    case: &SweepCase,
+    stdin: Option<&Arc<[u8]>>,
+    cancel: &Arc<AtomicBool>,
+) -> crate::Result<CaseOutput> {
+    if cancel.load(Ordering::Relaxed) {
+        return Err(crate::Error::Cancelled);
+    }
     let what = || {
         format!(
             "sweep case {} ({}{}{})",
@@ -58,9 +53,26 @@ pub fn run_case(spec: &SweepSpec, case: &SweepCase) -> anyhow::Result<CaseOutput
                 .map_or(String::new(), |s| format!(", {s} mm/s"))
         )
     };
-    let profile = machine::load(&args.machine, &args.set).with_context(what)?;
-    let result = execute(&args, &profile, None).with_context(what)?;
-    let json = serde_json::to_value(&result.summary).with_context(what)?;
+    let result = (|| {
+        let machine = case_machine(spec, case)?;
+        let input = match (case.file.as_os_str() == "-", stdin) {
+            (true, Some(bytes)) => Input::from_bytes(bytes.clone(), "<stdin>"),
+            _ => Input::open(&case.file)?,
+        };
+        let nut_model = if spec.ideal {
+            NutModel::Ideal
+        } else {
+            NutModel::Stepped
+        };
+        let run = Simulation::new(&machine)
+            .nut_model(nut_model)
+            .deposition_feed_mm_s(case.speed_mm_s)
+            .cancel_flag(cancel.clone())
+            .run(input)?;
+        serde_json::to_value(run.summary())
+            .map_err(|e| crate::Error::Internal(format!("cannot serialise the summary: {e}")))
+    })();
+    let json = result.map_err(|e| e.context(what()))?;
     let (timing, metrics) = numeric_leaves(&json)
         .into_iter()
         .partition(|(k, _)| is_timing(k));
@@ -72,11 +84,16 @@ pub fn run_case(spec: &SweepSpec, case: &SweepCase) -> anyhow::Result<CaseOutput
 }
 
 /// Run `cases` on the current rayon pool; outputs in case order.
-pub fn run_cases(spec: &SweepSpec, cases: &[SweepCase]) -> anyhow::Result<Vec<CaseOutput>> {
+pub fn run_cases(
+    spec: &SweepSpec,
+    cases: &[SweepCase],
+    stdin: Option<&Arc<[u8]>>,
+    cancel: &Arc<AtomicBool>,
+) -> crate::Result<Vec<CaseOutput>> {
     cases
         .par_iter()
         .with_max_len(1)
-        .map(|c| run_case(spec, c))
+        .map(|c| run_case(spec, c, stdin, cancel))
         .collect()
 }
 

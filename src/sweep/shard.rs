@@ -15,22 +15,27 @@ pub struct Shard {
 
 impl Shard {
     /// Parse `i/n` with 1 ≤ i ≤ n.
-    pub fn parse(text: &str) -> anyhow::Result<Self> {
-        let (i, n) = text
-            .split_once('/')
-            .ok_or_else(|| anyhow::anyhow!("--shard wants I/N (1-based), got '{text}'"))?;
+    pub fn parse(text: &str) -> crate::Result<Self> {
+        let (i, n) = text.split_once('/').ok_or_else(|| {
+            crate::Error::invalid(
+                "sweep",
+                format!("--shard wants I/N (1-based), got '{text}'"),
+            )
+        })?;
         let index: usize = i
             .trim()
             .parse()
-            .map_err(|_| anyhow::anyhow!("--shard '{text}': bad I"))?;
+            .map_err(|_| crate::Error::invalid("sweep", format!("--shard '{text}': bad I")))?;
         let count: usize = n
             .trim()
             .parse()
-            .map_err(|_| anyhow::anyhow!("--shard '{text}': bad N"))?;
-        anyhow::ensure!(
-            count >= 1 && (1..=count).contains(&index),
-            "--shard '{text}': need 1 ≤ I ≤ N"
-        );
+            .map_err(|_| crate::Error::invalid("sweep", format!("--shard '{text}': bad N")))?;
+        if !(count >= 1 && (1..=count).contains(&index)) {
+            return Err(crate::Error::invalid(
+                "sweep",
+                format!("--shard '{text}': need 1 ≤ I ≤ N"),
+            ));
+        };
         Ok(Shard { index, count })
     }
 

@@ -100,32 +100,50 @@ impl SweepTable {
     }
 
     /// Read a CSV written by [`SweepTable::to_csv`].
-    pub fn parse(text: &str) -> anyhow::Result<Self> {
+    pub fn parse(text: &str) -> crate::Result<Self> {
         let mut lines = text.lines().filter(|l| !l.is_empty());
-        let header = split_line(lines.next().ok_or_else(|| anyhow::anyhow!("empty CSV"))?);
-        anyhow::ensure!(
-            header.first().map(String::as_str) == Some(CASE_COLUMN),
-            "not a sweep CSV: the first column must be '{CASE_COLUMN}'"
+        let header = split_line(
+            lines
+                .next()
+                .ok_or_else(|| crate::Error::invalid("sweep", "empty CSV".to_string()))?,
         );
+        if header.first().map(String::as_str) != Some(CASE_COLUMN) {
+            return Err(crate::Error::invalid(
+                "sweep",
+                format!("not a sweep CSV: the first column must be '{CASE_COLUMN}'"),
+            ));
+        };
         let speed = header
             .iter()
             .position(|h| h == SPEED_COLUMN)
-            .ok_or_else(|| anyhow::anyhow!("not a sweep CSV: no '{SPEED_COLUMN}' column"))?;
+            .ok_or_else(|| {
+                crate::Error::invalid(
+                    "sweep",
+                    format!("not a sweep CSV: no '{SPEED_COLUMN}' column"),
+                )
+            })?;
         let params = header[1..=speed].to_vec();
         let metrics = header[speed + 1..].to_vec();
         let mut rows = Vec::new();
         for (n, line) in lines.enumerate() {
             let cells = split_line(line);
-            anyhow::ensure!(
-                cells.len() == header.len(),
-                "row {}: {} cells for {} columns",
-                n + 1,
-                cells.len(),
-                header.len()
-            );
-            let case = cells[0]
-                .parse()
-                .map_err(|_| anyhow::anyhow!("row {}: bad case index '{}'", n + 1, cells[0]))?;
+            if cells.len() != header.len() {
+                return Err(crate::Error::invalid(
+                    "sweep",
+                    format!(
+                        "row {}: {} cells for {} columns",
+                        n + 1,
+                        cells.len(),
+                        header.len()
+                    ),
+                ));
+            };
+            let case = cells[0].parse().map_err(|_| {
+                crate::Error::invalid(
+                    "sweep",
+                    format!("row {}: bad case index '{}'", n + 1, cells[0]),
+                )
+            })?;
             let metric_cells = metrics
                 .iter()
                 .zip(&cells[speed + 1..])
@@ -143,31 +161,38 @@ impl SweepTable {
 
     /// Join shard tables into the table of the whole sweep: same parameter columns, every
     /// case 0..N exactly once.
-    pub fn merge(tables: Vec<SweepTable>) -> anyhow::Result<Self> {
+    pub fn merge(tables: Vec<SweepTable>) -> crate::Result<Self> {
         let mut tables = tables.into_iter();
         let first = tables
             .next()
-            .ok_or_else(|| anyhow::anyhow!("nothing to merge"))?;
+            .ok_or_else(|| crate::Error::invalid("sweep", "nothing to merge".to_string()))?;
         let params = first.params.clone();
         let mut rows = first.rows;
         for t in tables {
-            anyhow::ensure!(
-                t.params == params,
-                "shards of different sweeps: parameter columns {:?} and {:?}",
-                params,
-                t.params
-            );
+            if t.params != params {
+                return Err(crate::Error::invalid(
+                    "sweep",
+                    format!(
+                        "shards of different sweeps: parameter columns {:?} and {:?}",
+                        params, t.params
+                    ),
+                ));
+            };
             rows.extend(t.rows);
         }
         let merged = SweepTable::new(params, rows);
         for (k, r) in merged.rows.iter().enumerate() {
-            anyhow::ensure!(
-                r.case == k,
-                "{} case {} (each case 0..{} must appear once)",
-                if r.case < k { "duplicate" } else { "missing" },
-                if r.case < k { r.case } else { k },
-                merged.rows.len()
-            );
+            if r.case != k {
+                return Err(crate::Error::invalid(
+                    "sweep",
+                    format!(
+                        "{} case {} (each case 0..{} must appear once)",
+                        if r.case < k { "duplicate" } else { "missing" },
+                        if r.case < k { r.case } else { k },
+                        merged.rows.len()
+                    ),
+                ));
+            };
         }
         Ok(merged)
     }

@@ -2,7 +2,7 @@
 
 use std::ops::Range;
 
-use crate::compare::Point;
+use compare::Point;
 
 /// Axis-aligned bounds of points, mm.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,7 +3,7 @@
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use crate::compare::{Budget, Metrics};
+use compare::{Budget, Metrics};
 
 use super::error::{plot_err, ReportError};
 use super::theme::{self, fmt_sig, text};

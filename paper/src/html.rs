@@ -3,7 +3,7 @@
 
 use std::fmt::Write as _;
 
-use super::svg::escape;
+use report::svg::escape;
 
 /// Inline markup: `**bold**`, `` `code` ``, `*em*`.
 fn inline(text: &str) -> String {

@@ -43,7 +43,7 @@ fn model_for(n: usize) -> Model {
 }
 
 /// Run the probes and choose N; `turns` as in the experiments (paper: 10).
-pub fn check(turns: f64) -> anyhow::Result<Convergence> {
+pub fn check(turns: f64) -> Result<Convergence, crate::PaperError> {
     let mut cases = Vec::new();
     for &(support, diameter_mm, speed_mm_s) in &PROBES {
         for &n in &ELEMENTS {

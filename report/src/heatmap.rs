@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::svg::escape;
+use crate::html::escape;
 
 /// A heat map of `values[row][col]` (NaN = no data).
 #[derive(Debug, Clone)]
@@ -86,7 +86,7 @@ impl HeatMap {
             r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
         );
         let _ = writeln!(s, r#"<rect width="{w}" height="{h}" fill="white"/>"#);
-        s.push_str(&super::svg::title_svg(&self.title, w / 2.0));
+        s.push_str(&crate::svg::title_svg(&self.title, w / 2.0));
         for (r, row) in self.rows.iter().enumerate() {
             // First row at the bottom, as on a y axis.
             let y = mt + (nr - 1.0 - r as f64) * ch;

@@ -7,23 +7,22 @@
 pub mod comparison;
 pub mod convergence;
 pub mod diagnostics;
+mod error;
 pub mod figures;
 pub mod grid;
-pub mod heatmap;
 pub mod html;
 pub mod quoted;
 pub mod report;
 pub mod results;
-pub mod svg;
 pub mod tables;
 pub mod trends;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
 use plant::StartUp;
 
+pub use error::PaperError;
 use grid::Model;
 use results::{Metric, Results};
 
@@ -73,20 +72,37 @@ pub struct PaperOutcome {
     pub jobs: usize,
 }
 
+/// Most turns of the circle a run may ask for: the paper's runs use 10; each turn is about
+/// 6.3 s of simulated motion at 10 mm/s.
+pub const MAX_TURNS: f64 = 1000.0;
+
 /// Run the experiments and write every output into `opts.out`.
-pub fn run(opts: &PaperOptions) -> anyhow::Result<PaperOutcome> {
+pub fn run(opts: &PaperOptions) -> Result<PaperOutcome, PaperError> {
     let t0 = Instant::now();
+    if !(opts.turns.is_finite() && opts.turns > 0.0 && opts.turns <= MAX_TURNS) {
+        return Err(PaperError::Invalid {
+            name: "turns",
+            message: format!("must be in (0, {MAX_TURNS}], got {}", opts.turns),
+        });
+    }
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(j) = opts.jobs {
-        anyhow::ensure!(j >= 1, "--jobs must be at least 1");
+        if j < 1 {
+            return Err(PaperError::Invalid {
+                name: "jobs",
+                message: "must be at least 1".into(),
+            });
+        }
         builder = builder.num_threads(j);
     }
-    let pool = builder.build().context("starting the worker threads")?;
+    let pool = builder
+        .build()
+        .map_err(|e| PaperError::Threads(e.to_string()))?;
     let jobs = pool.current_num_threads();
     pool.install(|| run_in_pool(opts, t0, jobs))
 }
 
-fn run_in_pool(opts: &PaperOptions, t0: Instant, jobs: usize) -> anyhow::Result<PaperOutcome> {
+fn run_in_pool(opts: &PaperOptions, t0: Instant, jobs: usize) -> Result<PaperOutcome, PaperError> {
     let want_refined = matches!(opts.models, ModelChoice::Refined | ModelChoice::Both);
     let convergence = match (want_refined, opts.refined_elements) {
         (true, None) => Some(convergence::check(opts.turns)?),
@@ -129,13 +145,16 @@ fn run_in_pool(opts: &PaperOptions, t0: Instant, jobs: usize) -> anyhow::Result<
     })
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> anyhow::Result<()> {
-    let p = dir.join(name);
-    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), PaperError> {
+    let path = dir.join(name);
+    std::fs::write(&path, text).map_err(|source| PaperError::Io { path, source })
 }
 
-fn write_outputs(dir: &Path, results: &Results, markdown: &str) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+fn write_outputs(dir: &Path, results: &Results, markdown: &str) -> Result<(), PaperError> {
+    std::fs::create_dir_all(dir).map_err(|source| PaperError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
     write(dir, "fig8.csv", &tables::fig8_csv(results))?;
     for fig in &figures::SERIES_FIGURES {
         write(

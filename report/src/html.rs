@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use crate::compare::{ComparisonSummary, Metrics, Stages};
+use compare::{ComparisonSummary, Metrics, Stages};
 
 use super::theme::fmt_sig;
 use super::RenderedPlots;
@@ -305,7 +305,7 @@ pub fn render(
     if !s.by_layer.is_empty() {
         let mut layers: Vec<_> = s.by_layer.iter().collect();
         layers.sort_by(|a, b| {
-            let key = |l: &&crate::compare::LayerErrors| l.contour_error_mm.head.max.unwrap_or(0.0);
+            let key = |l: &&compare::LayerErrors| l.contour_error_mm.head.max.unwrap_or(0.0);
             key(b).total_cmp(&key(a))
         });
         let _ = write!(

@@ -11,10 +11,12 @@ pub mod colour_scale;
 pub mod deviation_plot;
 pub mod error;
 pub mod frame;
+pub mod heatmap;
 pub mod html;
 pub mod layer_map;
 pub mod path_plot;
 pub mod summary_json;
+pub mod svg;
 pub mod theme;
 pub mod thin;
 
@@ -22,7 +24,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value};
 
-use crate::compare::{ComparisonSummary, PlotData};
+use compare::{ComparisonSummary, PlotData};
 
 pub use error::ReportError;
 pub use summary_json::{summary_json, summary_value, SCHEMA, SCHEMA_VERSION};

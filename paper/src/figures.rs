@@ -4,10 +4,10 @@
 use plant::StartUp;
 
 use super::grid::{start_label, CaseResult, Model, Support, DIAMETERS_MM, SPEEDS_MM_S, SUPPORTS};
-use super::heatmap::HeatMap;
 use super::quoted;
 use super::results::Results;
-use super::svg::Chart;
+use report::heatmap::HeatMap;
+use report::svg::Chart;
 
 /// Points per time-series plot and CSV (min and max of each bucket are kept, so peaks stay).
 pub const SERIES_POINTS: usize = 2000;

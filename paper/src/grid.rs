@@ -2,6 +2,8 @@
 
 use rayon::prelude::*;
 
+use crate::PaperError;
+
 use plant::{circle_experiment, CircleResult, CircleSpec, MechanismSpec, StartUp};
 
 /// Beam diameters of the paper's simulations, mm (section 3).
@@ -164,7 +166,7 @@ pub fn fig8_cases(models: &[Model], starts: &[StartUp], turns: f64) -> Vec<Case>
 
 /// Run every case in parallel (on the current rayon pool); results in the order of `cases`.
 /// The slowest cases (low speed, fine mesh) are started first for a better load balance.
-pub fn run_cases(cases: &[Case]) -> anyhow::Result<Vec<CaseResult>> {
+pub fn run_cases(cases: &[Case]) -> Result<Vec<CaseResult>, PaperError> {
     let mut order: Vec<usize> = (0..cases.len()).collect();
     let cost = |c: &Case| c.model.elements() as f64 / c.speed_mm_s;
     order.sort_by(|&a, &b| cost(&cases[b]).total_cmp(&cost(&cases[a])));
@@ -172,23 +174,24 @@ pub fn run_cases(cases: &[Case]) -> anyhow::Result<Vec<CaseResult>> {
         .par_iter()
         .with_max_len(1)
         .map(|&i| run_case(&cases[i]).map(|r| (i, r)))
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<Result<_, PaperError>>()?;
     results.sort_by_key(|(i, _)| *i);
     Ok(results.into_iter().map(|(_, r)| r).collect())
 }
 
 /// Run one case.
-pub fn run_case(case: &Case) -> anyhow::Result<CaseResult> {
+pub fn run_case(case: &Case) -> Result<CaseResult, PaperError> {
     let t0 = std::time::Instant::now();
-    let circle = circle_experiment(&case.circle()).map_err(|e| {
-        anyhow::anyhow!(
-            "{} model, {} start, {} support, Ø{} mm at {} mm/s: {e}",
+    let circle = circle_experiment(&case.circle()).map_err(|source| PaperError::Case {
+        case: format!(
+            "{} model, {} start, {} support, Ø{} mm at {} mm/s",
             case.model.label(),
             start_label(case.start),
             case.support.pretty(),
             case.diameter_mm,
             case.speed_mm_s
-        )
+        ),
+        source,
     })?;
     Ok(CaseResult {
         case: *case,

@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::compare::{LayerTrace, PathVertex, PieceKind, PlotData, Point, TracePoint};
+use compare::{LayerTrace, PathVertex, PieceKind, PlotData, Point, TracePoint};
 
 use super::error::{plot_err, ReportError};
 use super::frame::Bounds;

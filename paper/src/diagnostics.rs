@@ -20,7 +20,7 @@ pub struct Diagnostics {
 }
 
 /// Run the extra cases (cheap: a handful of runs).
-pub fn run(models: &[Model], turns: f64) -> anyhow::Result<Diagnostics> {
+pub fn run(models: &[Model], turns: f64) -> Result<Diagnostics, crate::PaperError> {
     let base = Case {
         model: Model::Paper,
         start: StartUp::Abrupt,
@@ -34,10 +34,13 @@ pub fn run(models: &[Model], turns: f64) -> anyhow::Result<Diagnostics> {
         .map(|&alpha| {
             let mut spec = base.circle();
             spec.mechanism.rayleigh_alpha_per_s = alpha;
-            let r = circle_experiment(&spec)?;
+            let r = circle_experiment(&spec).map_err(|source| crate::PaperError::Case {
+                case: format!("damping probe, alpha = {alpha} 1/s"),
+                source,
+            })?;
             Ok((alpha, r.max_abs_deviation_after_first_turn_m * 1e6))
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<Result<Vec<_>, crate::PaperError>>()?;
     let mut quasi_static_um = Vec::new();
     for &model in models {
         for support in [Support::Rigid, Support::Spring { k_n_per_m: 297e3 }] {
@@ -53,7 +56,15 @@ pub fn run(models: &[Model], turns: f64) -> anyhow::Result<Diagnostics> {
                 0.5 * c.circle_diameter_m,
                 c.speed_m_s,
                 72,
-            )?;
+            )
+            .map_err(|source| crate::PaperError::Case {
+                case: format!(
+                    "quasi-static check, {} model, {} support",
+                    model.label(),
+                    support.pretty()
+                ),
+                source,
+            })?;
             let m = qs.iter().fold(0.0f64, |a, x| a.max(x.abs()));
             quasi_static_um.push((model, support, m * 1e6));
         }

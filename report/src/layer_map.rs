@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use crate::compare::{LayerTrace, Point};
+use compare::{LayerTrace, Point};
 
 use super::colour_scale::{colour, quantise};
 use super::deviation_plot::unit_for;
@@ -98,7 +98,7 @@ pub fn render(
         theme::draw_xy_mesh(&mut chart, 0.3).map_err(&err)?;
         for (_, pts) in commanded
             .iter()
-            .filter(|(kind, _)| *kind == crate::compare::PieceKind::Deposition)
+            .filter(|(kind, _)| *kind == compare::PieceKind::Deposition)
         {
             let pts = thin(pts, step_mm);
             chart

@@ -7,7 +7,7 @@
 
 use serde_json::{Map, Value};
 
-use crate::compare::ComparisonSummary;
+use compare::ComparisonSummary;
 
 use super::error::ReportError;
 

@@ -4,7 +4,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::compare::{Budget, DeviationBucket, PlotData, Stages};
+use compare::{Budget, DeviationBucket, PlotData, Stages};
 
 use super::error::{plot_err, ReportError};
 use super::frame::value_range;

@@ -1,6 +1,6 @@
 //! Thinning of polylines for drawing: drops points closer than a step to the last one kept.
 
-use crate::compare::Point;
+use compare::Point;
 
 /// Keeps the first and last point and every point at least `min_step_mm` from the previous
 /// kept one; a polyline thinned at a fraction of a pixel looks the same and weighs less.

@@ -31,11 +31,7 @@ pub struct Chart {
 }
 
 /// Escape text for SVG/HTML.
-pub fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-}
+pub use crate::html::escape;
 
 /// Title text as SVG: the part before the first " — " in bold, the rest on a second line.
 pub fn title_svg(title: &str, centre_x: f64) -> String {

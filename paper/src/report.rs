@@ -29,7 +29,7 @@ pub struct ReportInput<'a> {
 }
 
 fn num(v: f64) -> String {
-    super::heatmap::format_value(v)
+    report::heatmap::format_value(v)
 }
 
 /// The direct damping our spring support applies at `k`, N·s/m.

@@ -62,7 +62,7 @@ impl CommandedPath {
         debug_assert!(self
             .pieces
             .back()
-            .map_or(true, |last| last.index + 1 == piece.index));
+            .is_none_or(|last| last.index + 1 == piece.index));
         self.pieces.push_back(piece);
     }
 
@@ -111,7 +111,7 @@ impl CommandedPath {
             };
             // Ties (a shared vertex, the two ends of a closed loop) go to the piece nearest in
             // the program to the executing one.
-            let better = best.map_or(true, |(bp, b)| {
+            let better = best.is_none_or(|(bp, b)| {
                 let tie_mm2 = 1e-12 * (1.0 + b.d2_mm2);
                 foot.d2_mm2 < b.d2_mm2 - tie_mm2
                     || (foot.d2_mm2 <= b.d2_mm2 + tie_mm2

@@ -1,0 +1,470 @@
+//! The facade: [`Simulation`] runs G-code on a [`Machine`] and returns a [`Run`].
+//!
+//! Everything the command line does to run a program lives here, once: the defaults (plant
+//! time step, settling time, channel sizes, trace rate), the check that every step the
+//! firmware sent reached the plant, the summary, and the staged report directory. The CLI,
+//! `sweep` and the tests call it; so can any Rust program.
+
+use std::io::{BufRead, BufReader, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use compare::{ComparisonOptions, ComparisonOutput};
+
+use crate::cosim::{self, FirmwareStageConfig, PlantStageConfig, Recorder, RecorderOptions};
+use crate::firmware_run::DriverSettings;
+use crate::machine::Machine;
+use crate::output_dir::OutputDir;
+use crate::summary::{RunSetup, RunSummary};
+use crate::{Error, SampleRecord};
+
+pub use crate::cosim::NutModel;
+
+/// Simulated time after the program's end, to let the structure settle, s.
+pub const SETTLE_S: f64 = 0.05;
+/// Capacity of the firmware → plant channel, in batches.
+pub const CHANNEL_BATCHES: usize = 8;
+/// Rows per simulated second in `trace.csv` by default.
+pub const DEFAULT_TRACE_HZ: f64 = 200.0;
+
+/// The structure between the nuts and the head.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum StructureModel {
+    /// The machine profile's flexible mechanism (beams, supports, head).
+    #[default]
+    Flexible,
+    /// A rigid structure: the head is where the nuts are (isolates firmware and actuators).
+    Rigid,
+}
+
+impl StructureModel {
+    /// `flexible` or `rigid`, as in the summary.
+    pub fn name(self) -> &'static str {
+        match self {
+            StructureModel::Flexible => "flexible",
+            StructureModel::Rigid => "rigid",
+        }
+    }
+}
+
+/// A G-code input: a reader and the name it goes by in messages.
+pub struct Input {
+    reader: Box<dyn BufRead + Send>,
+    name: String,
+    size_bytes: Option<u64>,
+}
+
+impl std::fmt::Debug for Input {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Input")
+            .field("name", &self.name)
+            .field("size_bytes", &self.size_bytes)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Input {
+    /// Open a file; `-` is standard input.
+    pub fn open(path: &Path) -> Result<Input, Error> {
+        if path.as_os_str() == "-" {
+            return Ok(Input {
+                reader: Box::new(BufReader::with_capacity(1 << 16, std::io::stdin())),
+                name: "<stdin>".into(),
+                size_bytes: None,
+            });
+        }
+        let input_error = |source| Error::Input {
+            what: "G-code file",
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::open(path).map_err(input_error)?;
+        let meta = file.metadata().map_err(input_error)?;
+        if meta.is_dir() {
+            return Err(input_error(std::io::Error::new(
+                std::io::ErrorKind::IsADirectory,
+                "is a directory",
+            )));
+        }
+        Ok(Input {
+            reader: Box::new(BufReader::with_capacity(1 << 16, file)),
+            name: path.display().to_string(),
+            size_bytes: Some(meta.len()),
+        })
+    }
+
+    /// Any reader, named `name` in messages.
+    pub fn from_reader(reader: impl BufRead + Send + 'static, name: impl Into<String>) -> Input {
+        Input {
+            reader: Box::new(reader),
+            name: name.into(),
+            size_bytes: None,
+        }
+    }
+
+    /// A program held in memory (shared standard input of a sweep, a test's program).
+    pub fn from_bytes(bytes: impl Into<Arc<[u8]>>, name: impl Into<String>) -> Input {
+        let bytes: Arc<[u8]> = bytes.into();
+        let size = bytes.len() as u64;
+        Input {
+            reader: Box::new(std::io::Cursor::new(SharedBytes(bytes))),
+            name: name.into(),
+            size_bytes: Some(size),
+        }
+    }
+
+    /// The input's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Size in bytes, when known.
+    pub fn size_bytes(&self) -> Option<u64> {
+        self.size_bytes
+    }
+
+    /// The reader.
+    pub fn into_reader(self) -> Box<dyn BufRead + Send> {
+        self.reader
+    }
+}
+
+struct SharedBytes(Arc<[u8]>);
+
+impl AsRef<[u8]> for SharedBytes {
+    fn as_ref(&self) -> &[u8] {
+        &self.0
+    }
+}
+
+/// Settings of one simulation of a machine; build with the methods, then call a `run_*`.
+///
+/// ```no_run
+/// let machine = stepflex::Machine::preset("fabathome-model1")?;
+/// let run = stepflex::Simulation::new(&machine)
+///     .nut_model(stepflex::NutModel::Ideal)
+///     .run_file("examples/gcode/circle.gcode")?;
+/// println!("{:?}", run.summary().comparison.contour_error_mm.deposition.head.max);
+/// # Ok::<(), stepflex::Error>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Simulation<'m> {
+    machine: &'m Machine,
+    nut_model: NutModel,
+    structure: StructureModel,
+    dt_s: Option<f64>,
+    pace: Option<f64>,
+    deposition_feed_mm_s: Option<f64>,
+    gcode: gcode::Options,
+    trace_hz: f64,
+    cancel: Arc<AtomicBool>,
+}
+
+impl<'m> Simulation<'m> {
+    /// Stepped nuts, the profile's flexible structure, the default time step, free-running,
+    /// lenient G-code reading.
+    pub fn new(machine: &'m Machine) -> Simulation<'m> {
+        Simulation {
+            machine,
+            nut_model: NutModel::Stepped,
+            structure: StructureModel::Flexible,
+            dt_s: None,
+            pace: None,
+            deposition_feed_mm_s: None,
+            gcode: gcode::Options::default(),
+            trace_hz: DEFAULT_TRACE_HZ,
+            cancel: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    /// How the nuts follow the firmware (stepped actuators, or the plan exactly).
+    pub fn nut_model(mut self, model: NutModel) -> Self {
+        self.nut_model = model;
+        self
+    }
+
+    /// Flexible or rigid structure.
+    pub fn structure(mut self, model: StructureModel) -> Self {
+        self.structure = model;
+        self
+    }
+
+    /// Plant time step, s (default: chosen from the actuator and the structure).
+    pub fn dt_s(mut self, dt_s: Option<f64>) -> Self {
+        self.dt_s = dt_s;
+        self
+    }
+
+    /// Simulated seconds per wall second (1 = real time); `None` runs as fast as possible.
+    pub fn pace(mut self, pace: Option<f64>) -> Self {
+        self.pace = pace;
+        self
+    }
+
+    /// Feed of every deposition move, mm/s, instead of the file's.
+    pub fn deposition_feed_mm_s(mut self, feed: Option<f64>) -> Self {
+        self.deposition_feed_mm_s = feed;
+        self
+    }
+
+    /// G-code reading options (strict or lenient, default E mode, limits).
+    pub fn gcode_options(mut self, options: gcode::Options) -> Self {
+        self.gcode = options;
+        self
+    }
+
+    /// Rows per simulated second of `trace.csv` (see [`Simulation::run_to_dir`]).
+    pub fn trace_hz(mut self, hz: f64) -> Self {
+        self.trace_hz = hz;
+        self
+    }
+
+    /// A flag that stops the run when raised (from a signal handler or another thread); the
+    /// run then fails with [`Error::Cancelled`].
+    pub fn cancel_flag(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.cancel = flag;
+        self
+    }
+
+    /// The machine simulated.
+    pub fn machine(&self) -> &Machine {
+        self.machine
+    }
+
+    /// Run a G-code file (`-` for standard input); nothing is written.
+    pub fn run_file(&self, path: impl AsRef<Path>) -> Result<Run, Error> {
+        self.run(Input::open(path.as_ref())?)
+    }
+
+    /// Run an input; nothing is written.
+    pub fn run(&self, input: Input) -> Result<Run, Error> {
+        self.run_with(input, None, &mut |_| {}, &mut |_| {})
+    }
+
+    /// Run an input and see every sample of every stage (planned, stepped, nut, head) as it
+    /// is computed, on the calling thread.
+    pub fn run_observed(
+        &self,
+        input: Input,
+        observer: &mut dyn FnMut(&SampleRecord),
+    ) -> Result<Run, Error> {
+        self.run_with(input, None, observer, &mut |_| {})
+    }
+
+    /// Run an input and write every output into `out` (trace.csv during the run, then
+    /// summary.json, the plots and report.html), which ends as exactly this run's files or
+    /// untouched. `progress` is told the input bytes consumed so far.
+    pub fn run_to_dir(
+        &self,
+        input: Input,
+        out: OutputDir,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(Run, PathBuf), Error> {
+        let path = out.path().join("trace.csv");
+        let file =
+            std::fs::File::create(&path).map_err(|e| Error::io("cannot create", &path, e))?;
+        let trace: Box<dyn Write + Send> =
+            Box::new(std::io::BufWriter::with_capacity(1 << 16, file));
+        let run = self.run_with(input, Some((trace, path)), &mut |_| {}, progress)?;
+        run.write_report_files(out.path())?;
+        let dir = out.commit()?;
+        Ok((run, dir))
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        if let Some(pace) = self.pace {
+            if !(pace.is_finite() && (1e-6..=1e6).contains(&pace)) {
+                return Err(Error::invalid(
+                    "pace",
+                    format!("must be in [1e-6, 1e6] simulated seconds per wall second, got {pace}"),
+                ));
+            }
+        }
+        if let Some(dt) = self.dt_s {
+            if !(dt.is_finite() && (1e-7..=0.1).contains(&dt)) {
+                return Err(Error::invalid(
+                    "dt",
+                    format!("the plant time step must be in [1e-7, 0.1] s, got {dt}"),
+                ));
+            }
+        }
+        if let Some(v) = self.deposition_feed_mm_s {
+            if !(v.is_finite() && (1e-3..=1e5).contains(&v)) {
+                return Err(Error::invalid(
+                    "speed",
+                    format!("the deposition feed must be in [0.001, 100000] mm/s, got {v}"),
+                ));
+            }
+        }
+        if !(self.trace_hz.is_finite() && (1e-3..=1e7).contains(&self.trace_hz)) {
+            return Err(Error::invalid(
+                "trace-hz",
+                format!(
+                    "trace rows per simulated second must be in [0.001, 1e7], got {}",
+                    self.trace_hz
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The plant time step and why it was chosen.
+    pub fn time_step_s(&self) -> Result<(f64, String), Error> {
+        if let Some(dt) = self.dt_s {
+            return Ok((dt, "set by --dt".to_string()));
+        }
+        let profile = self.machine.profile();
+        let (dt, why) = cosim::choose_dt_s(self.nut_model, profile.actuator.natural_frequency_hz);
+        Ok((dt, why.to_string()))
+    }
+
+    /// The general entry point: optional trace writer (and its path), a sample observer and a
+    /// progress callback.
+    pub fn run_with(
+        &self,
+        input: Input,
+        trace: Option<(Box<dyn Write + Send>, PathBuf)>,
+        observer: &mut dyn FnMut(&SampleRecord),
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<Run, Error> {
+        self.check()?;
+        let profile = self.machine.profile();
+        let (dt_s, dt_reason) = self.time_step_s()?;
+        let (actuator_x, actuator_y) = profile.actuator_params();
+        let source_name = input.name.clone();
+        let opts = cosim::RunOptions {
+            firmware: FirmwareStageConfig {
+                machine: profile.firmware_config(),
+                driver: DriverSettings {
+                    gcode: self.gcode,
+                    deposition_feed_mm_s: self.deposition_feed_mm_s,
+                    source_name: source_name.clone(),
+                },
+            },
+            plant: PlantStageConfig {
+                dt_s,
+                timer_hz: u32::try_from(profile.firmware.timer_hz).unwrap_or(u32::MAX),
+                nut_model: self.nut_model,
+                actuator_x,
+                actuator_y,
+                origin_x_mm: profile.frame.origin_x_mm,
+                origin_y_mm: profile.frame.origin_y_mm,
+                start_x_mm: 0.0,
+                start_y_mm: 0.0,
+            },
+            mechanism: (self.structure == StructureModel::Flexible)
+                .then(|| profile.mechanism_spec()),
+            pace: self.pace,
+            settle_s: SETTLE_S,
+            channel_batches: CHANNEL_BATCHES,
+        };
+        let trace_every = ((1.0 / self.trace_hz) / dt_s).round().max(1.0) as u64;
+        let mut recorder = Recorder::new(
+            RecorderOptions {
+                comparison: ComparisonOptions::default(),
+                trace_every,
+            },
+            trace,
+        )?;
+        let mut outcome = cosim::run(
+            input.reader,
+            opts,
+            &mut recorder,
+            observer,
+            self.cancel.clone(),
+            progress,
+        )?;
+        if let Some(err) = outcome.firmware.error.take() {
+            return Err(err);
+        }
+        let received: u64 = outcome.steps_received.iter().sum();
+        if received != outcome.firmware.steps_sent {
+            return Err(Error::StepsLost {
+                sent: outcome.firmware.steps_sent,
+                received,
+            });
+        }
+        let comparison = recorder.finish()?;
+        let setup = RunSetup {
+            input: source_name,
+            machine: profile.name.clone(),
+            nut_model: self.nut_model,
+            structure: self.structure,
+            elements_per_beam: profile.beams.elements_per_beam,
+            dt_s,
+            dt_reason,
+            pace: self.pace,
+        };
+        let summary = RunSummary::new(setup, &outcome, comparison.summary.clone());
+        Ok(Run {
+            summary,
+            comparison,
+        })
+    }
+}
+
+/// Everything a run produced: the summary (every metric) and the comparison's plot data.
+#[derive(Debug, Clone)]
+pub struct Run {
+    summary: RunSummary,
+    comparison: ComparisonOutput,
+}
+
+impl Run {
+    /// Every metric of the run (the document `summary.json` holds).
+    pub fn summary(&self) -> &RunSummary {
+        &self.summary
+    }
+
+    /// The comparison with the commanded path, with the data of its plots.
+    pub fn comparison(&self) -> &ComparisonOutput {
+        &self.comparison
+    }
+
+    /// The run's sections of `summary.json` (input, machine, firmware and plant statistics).
+    fn run_sections(&self) -> Result<serde_json::Map<String, serde_json::Value>, Error> {
+        match serde_json::to_value(&self.summary) {
+            Ok(serde_json::Value::Object(map)) => Ok(map),
+            Ok(_) => Err(Error::Internal(
+                "the run summary is not a JSON object".into(),
+            )),
+            Err(e) => Err(Error::Internal(format!(
+                "cannot serialise the summary: {e}"
+            ))),
+        }
+    }
+
+    /// `summary.json` as text (what `stepflex run --json` prints).
+    pub fn summary_json(&self) -> Result<String, Error> {
+        Ok(report::summary_json(
+            &self.comparison.summary,
+            &self.run_sections()?,
+        )?)
+    }
+
+    /// Write summary.json, the plots and report.html into `dir`, which ends as exactly these
+    /// files or untouched (see [`OutputDir`]); an existing stepflex output is replaced.
+    pub fn write_report(&self, dir: impl AsRef<Path>) -> Result<PathBuf, Error> {
+        let out = OutputDir::create(dir.as_ref(), false)?;
+        self.write_report_files(out.path())?;
+        out.commit()
+    }
+
+    fn write_report_files(&self, dir: &Path) -> Result<(), Error> {
+        let opts = report::ReportOptions {
+            title: self.summary.input.clone(),
+            amplification: None,
+            path_deviation: report::PathDeviation::Total,
+            extra: self.run_sections()?,
+        };
+        report::write_all(
+            dir,
+            &self.comparison.summary,
+            &self.comparison.plot_data,
+            &opts,
+        )?;
+        Ok(())
+    }
+}
