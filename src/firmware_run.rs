@@ -38,9 +38,15 @@ impl FirmwareRun {
     }
 }
 
+/// Longest simulated time a run may plan by default, s (7 days: no real print is longer).
+pub const DEFAULT_MAX_SIMULATED_S: f64 = 7.0 * 86_400.0;
+
 /// How the loop reads and changes the program.
 #[derive(Debug, Clone)]
 pub struct DriverSettings {
+    /// The run stops with [`Error::LimitExceeded`] at the first block or dwell that would end
+    /// after this simulated time, s; nothing of that block reaches the sink.
+    pub max_simulated_s: f64,
     /// Lenient or strict reading, E mode when the file states none, limits.
     pub gcode: gcode::Options,
     /// Absolute feed for every deposition move, mm/s (a feed override), instead of the file's.
@@ -68,6 +74,11 @@ pub fn drive<R: BufRead, S: EventSink>(
     let mut moves = 0u64;
     let name = &settings.source_name;
     let mut error = None;
+    let mut sink = TimeLimit {
+        inner: sink,
+        max_end_s: settings.max_simulated_s,
+        exceeded: None,
+    };
     for item in reader.by_ref() {
         let mut command = match item {
             Ok(c) => c,
@@ -85,31 +96,102 @@ pub fn drive<R: BufRead, S: EventSink>(
                 mv.feed_mm_s = feed;
             }
         }
-        if before(&command, sink).is_break() {
+        if before(&command, sink.inner).is_break() {
             break;
         }
-        if let Err(e) = firmware.process(&command, sink) {
+        if let Err(e) = firmware.process(&command, &mut sink) {
             error = Some(Error::Firmware {
                 source_name: name.clone(),
                 error: e,
             });
             break;
         }
+        if sink.exceeded.is_some() {
+            break;
+        }
     }
     if let Some(e) = reader.take_io_error() {
         error = Some(Error::io("cannot read", name.as_str(), e));
     }
-    let stats = if error.is_none() {
-        firmware.finish(sink)
+    let stats = if error.is_none() && sink.exceeded.is_none() {
+        firmware.finish(&mut sink)
     } else {
         firmware.stats()
     };
+    if let (None, Some((line, end_s))) = (&error, sink.exceeded) {
+        error = Some(Error::LimitExceeded(format!(
+            "{name}: line {line}: the program would run past {} of simulated time (it reaches {}); \
+             raise the limit with --max-sim-time SECONDS if that is intended",
+            clock(settings.max_simulated_s),
+            clock(end_s)
+        )));
+    }
     FirmwareRun {
         stats,
         moves,
         lines: reader.lines(),
         diagnostics: DiagnosticsReport::from_reader(&reader, name),
         error,
+    }
+}
+
+/// Forwards events that end within the time limit; records the first one that does not and
+/// drops it and everything after it.
+struct TimeLimit<'s, S> {
+    inner: &'s mut S,
+    max_end_s: f64,
+    /// Source line and end instant of the first block or dwell past the limit.
+    exceeded: Option<(u32, f64)>,
+}
+
+impl<S: EventSink> EventSink for TimeLimit<'_, S> {
+    #[inline(always)]
+    fn step(&mut self, event: firmware_sim::StepEvent) {
+        if self.exceeded.is_none() {
+            self.inner.step(event);
+        }
+    }
+    #[inline(always)]
+    fn step_run(&mut self, template: firmware_sim::StepEvent, ticks: &[u64]) {
+        if self.exceeded.is_none() {
+            self.inner.step_run(template, ticks);
+        }
+    }
+    fn block(&mut self, block: &firmware_sim::PlannedBlock) {
+        let end_s = block.end_s();
+        // `!(<=)` also catches a NaN end.
+        if self.exceeded.is_none() && (end_s > self.max_end_s || end_s.is_nan()) {
+            self.exceeded = Some((block.line, end_s));
+        }
+        if self.exceeded.is_none() {
+            self.inner.block(block);
+        }
+    }
+    fn dwell(&mut self, dwell: &firmware_sim::DwellEvent) {
+        let end_s = dwell.start_s + dwell.duration_s;
+        if self.exceeded.is_none() && (end_s > self.max_end_s || end_s.is_nan()) {
+            self.exceeded = Some((dwell.line, end_s));
+        }
+        if self.exceeded.is_none() {
+            self.inner.dwell(dwell);
+        }
+    }
+}
+
+/// Seconds as `1d 02h 03m 04.5s` (days only when there are any), for messages.
+pub fn clock(seconds: f64) -> String {
+    if !seconds.is_finite() {
+        return format!("{seconds} s");
+    }
+    let total = seconds.max(0.0);
+    let d = (total / 86_400.0).floor();
+    let h = ((total - d * 86_400.0) / 3600.0).floor();
+    let m = ((total - d * 86_400.0 - h * 3600.0) / 60.0).floor();
+    let s = total - d * 86_400.0 - h * 3600.0 - m * 60.0;
+    if d > 0.0 {
+        format!("{d:.0}d {h:02.0}h {m:02.0}m {s:04.1}s")
+    } else {
+        format!("{h:.0}h {m:02.0}m {s:04.1}s")
     }
 }
 
@@ -122,6 +204,7 @@ pub fn firmware_only<S: EventSink>(
     sink: &mut S,
 ) -> Result<FirmwareRun, Error> {
     let settings = DriverSettings {
+        max_simulated_s: DEFAULT_MAX_SIMULATED_S,
         gcode,
         deposition_feed_mm_s: None,
         source_name: input.name().to_string(),

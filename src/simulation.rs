@@ -13,7 +13,7 @@ use std::sync::Arc;
 use compare::{ComparisonOptions, ComparisonOutput};
 
 use crate::cosim::{self, FirmwareStageConfig, PlantStageConfig, Recorder, RecorderOptions};
-use crate::firmware_run::DriverSettings;
+use crate::firmware_run::{DriverSettings, DEFAULT_MAX_SIMULATED_S};
 use crate::machine::Machine;
 use crate::output_dir::OutputDir;
 use crate::summary::{RunSetup, RunSummary};
@@ -159,6 +159,7 @@ pub struct Simulation<'m> {
     deposition_feed_mm_s: Option<f64>,
     gcode: gcode::Options,
     trace_hz: f64,
+    max_simulated_s: f64,
     cancel: Arc<AtomicBool>,
 }
 
@@ -175,6 +176,7 @@ impl<'m> Simulation<'m> {
             deposition_feed_mm_s: None,
             gcode: gcode::Options::default(),
             trace_hz: DEFAULT_TRACE_HZ,
+            max_simulated_s: DEFAULT_MAX_SIMULATED_S,
             cancel: Arc::new(AtomicBool::new(false)),
         }
     }
@@ -218,6 +220,13 @@ impl<'m> Simulation<'m> {
     /// Rows per simulated second of `trace.csv` (see [`Simulation::run_to_dir`]).
     pub fn trace_hz(mut self, hz: f64) -> Self {
         self.trace_hz = hz;
+        self
+    }
+
+    /// Longest simulated time the program may take, s (default 7 days); a block or dwell
+    /// past it stops the run with [`Error::LimitExceeded`] naming its line.
+    pub fn max_simulated_s(mut self, seconds: f64) -> Self {
+        self.max_simulated_s = seconds;
         self
     }
 
@@ -298,6 +307,12 @@ impl<'m> Simulation<'m> {
                 ));
             }
         }
+        if !(self.max_simulated_s > 0.0 && self.max_simulated_s <= 1e9) {
+            return Err(Error::invalid(
+                "max-sim-time",
+                format!("must be in (0, 1e9] s, got {}", self.max_simulated_s),
+            ));
+        }
         if !(self.trace_hz.is_finite() && (1e-3..=1e7).contains(&self.trace_hz)) {
             return Err(Error::invalid(
                 "trace-hz",
@@ -338,6 +353,7 @@ impl<'m> Simulation<'m> {
             firmware: FirmwareStageConfig {
                 machine: profile.firmware_config(),
                 driver: DriverSettings {
+                    max_simulated_s: self.max_simulated_s,
                     gcode: self.gcode,
                     deposition_feed_mm_s: self.deposition_feed_mm_s,
                     source_name: source_name.clone(),

@@ -69,10 +69,14 @@ fn rectangle_example_constant_and_accelerated() {
     assert!((t - expected).abs() < 1e-6, "{t} vs {expected}");
     assert_eq!(steps_of(&v), [867 + 6 * 266, 933 + 6 * 134, 33, 1197]);
 
+    // The paper's machine with trapezoids at 500 mm/s² (the firmware crate's
+    // `fabathome_model1_accelerated`; no longer a preset name of its own).
     let v = json_summary(&[
         file.to_str().unwrap(),
         "--machine",
-        "fabathome-model1-accelerated",
+        "fabathome-model1",
+        "--set",
+        "firmware.acceleration=500",
     ]);
     let (a, dev) = (500.0, 0.01);
     // grbl junction speed for cos θ = −u₁·u₂.

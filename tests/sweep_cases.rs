@@ -97,3 +97,44 @@ fn flatten_keeps_numbers_and_names_timing() {
     assert_eq!(keys, ["a.b", "pacing.late_samples", "wall_s"]);
     assert!(is_timing("wall_s") && is_timing("pacing.late_samples") && !is_timing("a.b"));
 }
+
+/// Cases are computed from their index (no expansion of the whole product): equal to the
+/// expanded list, and a shard of a sweep of 10⁸ cases is found without holding the others.
+#[test]
+fn cases_are_computed_from_their_index() {
+    use stepflex::sweep::{case_at, case_count};
+    let s = spec();
+    let all = expand(&s);
+    assert_eq!(case_count(&s), Some(all.len() as u64));
+    for (k, c) in all.iter().enumerate() {
+        assert_eq!(&case_at(&s, k as u64), c);
+    }
+    let values: Vec<String> = (0..100).map(|v| v.to_string()).collect();
+    let huge = SweepSpec {
+        files: vec!["a.gcode".into()],
+        parameters: [
+            "beams.diameter_mm",
+            "support.k_n_per_m",
+            "head.mass_kg",
+            "damping.beta_s",
+        ]
+        .iter()
+        .map(|k| Parameter {
+            key: k.to_string(),
+            values: values.clone(),
+        })
+        .collect(),
+        speeds_mm_s: Vec::new(),
+        machine: "fabathome-model1".into(),
+        ideal: true,
+    };
+    let total = case_count(&huge).unwrap();
+    assert_eq!(total, 100_000_000);
+    let shard = Shard::parse("7/1000000").unwrap();
+    assert_eq!(shard.len(total), 100);
+    let picked: Vec<u64> = shard.indices(total).collect();
+    assert_eq!(picked.len(), 100);
+    assert!(picked.iter().all(|k| shard.contains(*k as usize)));
+    let last = case_at(&huge, total - 1);
+    assert!(last.overrides.iter().all(|(_, v)| v == "99"));
+}

@@ -47,6 +47,10 @@ pub struct ComparisonOptions {
     pub worst_places: usize,
     /// Distinct feature names tracked; further ones go to [`OTHER_FEATURES`].
     pub max_features: usize,
+    /// Layers with their own statistics (about 17 KB each); samples of further layers are
+    /// counted in [`ComparisonSummary::samples_beyond_layer_cap`], so memory is bounded by
+    /// this setting, not by the file (a file of 50 000 `;LAYER:` markers).
+    pub max_layers: usize,
     pub circle: CircleMode,
     pub plot: PlotOptions,
 }
@@ -58,6 +62,7 @@ impl Default for ComparisonOptions {
             window_ahead: 8,
             worst_places: 10,
             max_features: 64,
+            max_layers: 4096,
             circle: CircleMode::Detect,
             plot: PlotOptions::default(),
         }
@@ -135,6 +140,8 @@ pub struct Comparison {
     normal: Budget<Accumulator>,
     features: BTreeMap<String, Stages<Accumulator>>,
     layers: BTreeMap<u32, Stages<Accumulator>>,
+    /// Samples of layers beyond [`ComparisonOptions::max_layers`].
+    samples_beyond_layer_cap: u64,
     worst: WorstPlaces,
     radial: RadialTracker,
     deviation: DeviationSeries,
@@ -161,6 +168,7 @@ impl Comparison {
             normal: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
             features: BTreeMap::new(),
             layers: BTreeMap::new(),
+            samples_beyond_layer_cap: 0,
             worst: WorstPlaces::new(opts.worst_places),
             radial,
             deviation: DeviationSeries::new(opts.plot.deviation_buckets),
@@ -290,6 +298,10 @@ impl Comparison {
             .entry(key)
             .or_insert_with(|| Stages::from_fn(|| Accumulator::new(FEATURE_BINS_PER_OCTAVE)))
             .zip_mut(errors, |a, v| a.add(*v));
+        if !self.layers.contains_key(&layer) && self.layers.len() >= self.opts.max_layers {
+            self.samples_beyond_layer_cap += 1;
+            return;
+        }
         self.layers
             .entry(layer)
             .or_insert_with(|| Stages::from_fn(|| Accumulator::new(LAYER_BINS_PER_OCTAVE)))
@@ -366,6 +378,7 @@ impl Comparison {
                     contour_error_mm: metrics(s),
                 })
                 .collect(),
+            samples_beyond_layer_cap: self.samples_beyond_layer_cap,
             worst_places: self.worst.into_sorted(),
             radial_deviation_mm: if self.opts.circle == CircleMode::Off {
                 None

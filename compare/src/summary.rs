@@ -76,6 +76,9 @@ pub struct ComparisonSummary {
     pub budget_normal_mm: Budget<Metrics>,
     pub by_feature: Vec<FeatureErrors>,
     pub by_layer: Vec<LayerErrors>,
+    /// Samples of layers beyond the table's cap (`ComparisonOptions::max_layers`), which have
+    /// no row in `by_layer` (0 for real prints).
+    pub samples_beyond_layer_cap: u64,
     /// Worst source lines by |head contour error| on deposition, worst first.
     pub worst_places: Vec<WorstPlace>,
     /// Present when the program is a circle (or a circle was given).

@@ -1,4 +1,6 @@
-//! Machine configuration: per-axis motor limits, firmware options and the built-in presets.
+//! Machine configuration: per-axis motor limits, firmware options, and reference
+//! configurations for tests (the user-facing presets are the TOML machine profiles of the
+//! root crate, checked equal to these there).
 //!
 //! Plain data with every field public (the host maps TOML machine profiles onto it); units
 //! are in the field names.
@@ -199,22 +201,4 @@ impl MachineConfig {
             travel_limit_policy: TravelLimitPolicy::Error,
         }
     }
-
-    /// A built-in preset by name: `fabathome-model1`, `fabathome-model1-accelerated`,
-    /// `modern-cartesian`.
-    pub fn preset(name: &str) -> Option<MachineConfig> {
-        match name {
-            "fabathome-model1" => Some(MachineConfig::fabathome_model1()),
-            "fabathome-model1-accelerated" => Some(MachineConfig::fabathome_model1_accelerated()),
-            "modern-cartesian" => Some(MachineConfig::modern_cartesian()),
-            _ => None,
-        }
-    }
-
-    /// Names accepted by [`MachineConfig::preset`].
-    pub const PRESET_NAMES: [&'static str; 3] = [
-        "fabathome-model1",
-        "fabathome-model1-accelerated",
-        "modern-cartesian",
-    ];
 }

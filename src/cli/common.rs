@@ -37,6 +37,15 @@ impl MachineArgs {
     }
 }
 
+/// Limits on the work one run may do.
+#[derive(Debug, Args, Clone)]
+pub struct LimitArgs {
+    /// Longest simulated time the program may take, s (default 7 days); the run stops at the
+    /// first line past it (exit 2).
+    #[arg(long, value_name = "SECONDS", default_value_t = stepflex::firmware_run::DEFAULT_MAX_SIMULATED_S)]
+    pub max_sim_time: f64,
+}
+
 /// How the G-code is read.
 #[derive(Debug, Args, Clone)]
 pub struct ReadArgs {

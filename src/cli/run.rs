@@ -9,7 +9,7 @@ use stepflex::output_dir::OutputDir;
 use stepflex::summary::RunSummary;
 use stepflex::{Input, Machine, NutModel, Simulation, StructureModel};
 
-use super::common::{gcode_options, MachineArgs, ReadArgs};
+use super::common::{gcode_options, LimitArgs, MachineArgs, ReadArgs};
 use super::signals::Signals;
 
 #[derive(Debug, Args, Clone)]
@@ -20,6 +20,8 @@ pub struct RunArgs {
     pub machine: MachineArgs,
     #[command(flatten)]
     pub read: ReadArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
     /// Directory for summary.json, trace.csv, plots and report.html (replaced as a whole).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -70,6 +72,7 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
         .deposition_feed_mm_s(args.speed)
         .gcode_options(gcode_options(&args.read))
         .trace_hz(args.trace_hz)
+        .max_simulated_s(args.limits.max_sim_time)
         .cancel_flag(signals.cancel.clone());
     // The output directory is checked (and its staging created) before simulating.
     let out = args

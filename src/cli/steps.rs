@@ -19,7 +19,8 @@ use stepflex::firmware_run::{drive, DriverSettings};
 use stepflex::output_dir::AtomicFile;
 use stepflex::Input;
 
-use super::common::{gcode_options, report_gcode_diagnostics, MachineArgs, ReadArgs};
+use super::common::{gcode_options, report_gcode_diagnostics, LimitArgs, MachineArgs, ReadArgs};
+use super::usage;
 
 #[derive(Debug, Args)]
 pub struct StepsArgs {
@@ -29,6 +30,8 @@ pub struct StepsArgs {
     pub machine: MachineArgs,
     #[command(flatten)]
     pub read: ReadArgs,
+    #[command(flatten)]
+    pub limits: LimitArgs,
     /// Write every step to this CSV file (`-` for standard output); the file appears only
     /// when the run succeeded.
     #[arg(long)]
@@ -64,7 +67,14 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
     sink.header().map_err(|e| out_error(&args.out, e))?;
 
     let started = Instant::now();
+    if !(args.limits.max_sim_time > 0.0 && args.limits.max_sim_time <= 1e9) {
+        return Err(usage!(
+            "--max-sim-time must be in (0, 1e9] s, got {}",
+            args.limits.max_sim_time
+        ));
+    }
     let settings = DriverSettings {
+        max_simulated_s: args.limits.max_sim_time,
         gcode: gcode_options(&args.read),
         deposition_feed_mm_s: None,
         source_name: name.clone(),

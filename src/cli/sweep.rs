@@ -141,7 +141,8 @@ fn sweep_run(args: SweepRunArgs, signals: &Signals) -> anyhow::Result<ExitCode> 
         ideal: args.ideal,
     };
     // Validate the profile and every value before starting (fail fast, naming the key).
-    let all = sweep::expand(&spec);
+    let total = sweep::case_count(&spec)
+        .ok_or_else(|| usage!("the sweep has more cases than fit in 64 bits"))?;
     for p in &spec.parameters {
         for v in &p.values {
             machine::load(&spec.machine, &[format!("{}={v}", p.key)])?;
@@ -163,9 +164,21 @@ fn sweep_run(args: SweepRunArgs, signals: &Signals) -> anyhow::Result<ExitCode> 
         }
         (swept.len() >= 2).then(|| (swept[0].clone(), swept[1].clone()))
     });
-    let cases = match args.shard.as_deref().map(Shard::parse).transpose()? {
-        Some(shard) => shard.select(&all),
-        None => all.clone(),
+    // Cases are computed from their index: a shard of a huge sweep holds only its own.
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    let selected = shard.map_or(total, |s| s.len(total));
+    if selected > sweep::MAX_CASES_PER_RUN {
+        return Err(usage!(
+            "{selected} cases in one run (of {total}); at most {} per run: split the sweep with --shard I/N",
+            sweep::MAX_CASES_PER_RUN
+        ));
+    }
+    let cases: Vec<_> = match shard {
+        Some(shard) => shard
+            .indices(total)
+            .map(|k| sweep::case_at(&spec, k))
+            .collect(),
+        None => (0..total).map(|k| sweep::case_at(&spec, k)).collect(),
     };
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(j) = args.jobs {
@@ -218,7 +231,7 @@ fn sweep_run(args: SweepRunArgs, signals: &Signals) -> anyhow::Result<ExitCode> 
         out,
         "{} of {} cases on {} threads in {:.1} s; wrote {}",
         cases.len(),
-        all.len(),
+        total,
         pool.current_num_threads(),
         t0.elapsed().as_secs_f64(),
         args.out.join("sweep.csv").display()

@@ -2,6 +2,9 @@
 
 use super::{MachineProfile, ProfileError};
 
+/// Blocks in the planner's look-ahead queue (`firmware_sim::Firmware`'s default `N`).
+pub const LOOKAHEAD_BLOCKS: u32 = 16;
+
 /// Reject values no machine can have, naming the key.
 pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
     for (name, axis) in [
@@ -11,10 +14,28 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
         ("e", &p.axes.e),
     ] {
         let key = |field: &str| format!("axes.{name}.{field}");
-        positive(&key("step_mm"), axis.step_mm)?;
-        positive(&key("max_velocity_mm_s"), axis.max_velocity_mm_s)?;
-        positive(&key("max_step_rate_hz"), axis.max_step_rate_hz)?;
-        positive(&key("max_accel_mm_s2"), axis.max_accel_mm_s2)?;
+        within(&key("step_mm"), axis.step_mm, 1e-6, 100.0, "mm")?;
+        within(
+            &key("max_velocity_mm_s"),
+            axis.max_velocity_mm_s,
+            1e-3,
+            1e5,
+            "mm/s",
+        )?;
+        within(
+            &key("max_step_rate_hz"),
+            axis.max_step_rate_hz,
+            1e-2,
+            1e7,
+            "steps/s",
+        )?;
+        within(
+            &key("max_accel_mm_s2"),
+            axis.max_accel_mm_s2,
+            1e-3,
+            1e7,
+            "mm/s²",
+        )?;
         // Travel limits may be infinite (an extruder has none) but not NaN.
         not_nan(&key("min_mm"), axis.min_mm)?;
         not_nan(&key("max_mm"), axis.max_mm)?;
@@ -38,39 +59,103 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
     }
     let fw = &p.firmware;
     if let Some(a) = fw.acceleration.mm_s2() {
-        positive("firmware.acceleration", a)?;
+        within("firmware.acceleration", a, 1e-3, 1e7, "mm/s²")?;
     }
-    positive("firmware.junction_deviation_mm", fw.junction_deviation_mm)?;
-    positive("firmware.arc_tolerance_mm", fw.arc_tolerance_mm)?;
-    if fw.lookahead_blocks == 0 {
-        return Err(invalid("firmware.lookahead_blocks", "must be at least 1"));
+    within(
+        "firmware.junction_deviation_mm",
+        fw.junction_deviation_mm,
+        1e-6,
+        100.0,
+        "mm",
+    )?;
+    within(
+        "firmware.arc_tolerance_mm",
+        fw.arc_tolerance_mm,
+        1e-6,
+        10.0,
+        "mm",
+    )?;
+    if fw.lookahead_blocks != LOOKAHEAD_BLOCKS {
+        return Err(invalid(
+            "firmware.lookahead_blocks",
+            format!(
+                "{} is not supported: the planner's queue holds {LOOKAHEAD_BLOCKS} blocks (grbl's and Marlin's default)",
+                fw.lookahead_blocks
+            ),
+        ));
     }
-    if fw.timer_hz < 1000 {
-        return Err(invalid("firmware.timer_hz", "must be at least 1000 Hz"));
+    if !(1000..=u64::from(u32::MAX)).contains(&fw.timer_hz) {
+        return Err(invalid(
+            "firmware.timer_hz",
+            format!("{} Hz must be in [1000, {}] Hz", fw.timer_hz, u32::MAX),
+        ));
     }
-    positive(
+    for (key, ns) in [
+        ("firmware.min_pulse_ns", fw.min_pulse_ns),
+        ("firmware.dir_setup_ns", fw.dir_setup_ns),
+    ] {
+        if ns > 1_000_000 {
+            return Err(invalid(
+                key,
+                format!("{ns} ns must be at most 1 ms (1000000 ns)"),
+            ));
+        }
+    }
+    within(
         "actuator.natural_frequency_hz",
         p.actuator.natural_frequency_hz,
+        0.1,
+        20_000.0,
+        "Hz",
     )?;
-    positive("actuator.damping_ratio", p.actuator.damping_ratio)?;
-    positive("beams.diameter_mm", p.beams.diameter_mm)?;
-    positive("beams.length_mm", p.beams.length_mm)?;
-    positive("beams.youngs_modulus_pa", p.beams.youngs_modulus_pa)?;
-    positive("beams.density_kg_m3", p.beams.density_kg_m3)?;
+    within(
+        "actuator.damping_ratio",
+        p.actuator.damping_ratio,
+        1e-4,
+        10.0,
+        "",
+    )?;
+    within("beams.diameter_mm", p.beams.diameter_mm, 0.1, 1000.0, "mm")?;
+    within("beams.length_mm", p.beams.length_mm, 1.0, 1e5, "mm")?;
+    within(
+        "beams.youngs_modulus_pa",
+        p.beams.youngs_modulus_pa,
+        1e6,
+        1e13,
+        "Pa",
+    )?;
+    within(
+        "beams.density_kg_m3",
+        p.beams.density_kg_m3,
+        1.0,
+        1e5,
+        "kg/m³",
+    )?;
     if !(1..=256).contains(&p.beams.elements_per_beam) {
         return Err(invalid("beams.elements_per_beam", "must be 1 to 256"));
     }
     if let Some(k) = p.support.k_n_per_m.n_per_m() {
-        positive("support.k_n_per_m", k)?;
+        within("support.k_n_per_m", k, 1.0, 1e12, "N/m")?;
     }
     non_negative("support.beta_s", p.support.beta_s)?;
-    positive("head.mass_kg", p.head.mass_kg)?;
-    positive("head.izz_kg_m2", p.head.izz_kg_m2)?;
+    within("head.mass_kg", p.head.mass_kg, 1e-6, 1e4, "kg")?;
+    within("head.izz_kg_m2", p.head.izz_kg_m2, 1e-12, 1e4, "kg·m²")?;
     non_negative("damping.alpha_per_s", p.damping.alpha_per_s)?;
     non_negative("damping.beta_s", p.damping.beta_s)?;
     finite("frame.origin_x_mm", p.frame.origin_x_mm)?;
     finite("frame.origin_y_mm", p.frame.origin_y_mm)?;
     Ok(())
+}
+
+/// A number for a message: plain between 1e-4 and 1e9, else in e-notation (never 300
+/// digits).
+pub fn compact(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
 }
 
 fn invalid(key: &str, message: impl Into<String>) -> ProfileError {
@@ -84,7 +169,10 @@ fn finite(key: &str, v: f64) -> Result<(), ProfileError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(invalid(key, format!("{v} is not a finite number")))
+        Err(invalid(
+            key,
+            format!("{} is not a finite number", compact(v)),
+        ))
     }
 }
 
@@ -96,12 +184,27 @@ fn not_nan(key: &str, v: f64) -> Result<(), ProfileError> {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), ProfileError> {
+/// `v` in `[lo, hi]` (the range of real machines, so that the work a run implies stays
+/// bounded: a 1 GHz actuator would need a 50 ps plant step).
+fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), ProfileError> {
     finite(key, v)?;
-    if v > 0.0 {
+    if (lo..=hi).contains(&v) {
         Ok(())
     } else {
-        Err(invalid(key, format!("{v} must be greater than zero")))
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        Err(invalid(
+            key,
+            format!(
+                "{}{unit} must be in [{}, {}]{unit}",
+                compact(v),
+                compact(lo),
+                compact(hi)
+            ),
+        ))
     }
 }
 
@@ -110,7 +213,7 @@ fn non_negative(key: &str, v: f64) -> Result<(), ProfileError> {
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(invalid(key, format!("{v} must not be negative")))
+        Err(invalid(key, format!("{} must not be negative", compact(v))))
     }
 }
 

@@ -68,40 +68,48 @@ impl SweepCase {
     }
 }
 
+/// Most cases one run (one shard) may hold: a case takes at least a tenth of a second, so a
+/// million is already days of work; larger sweeps are split with `--shard`.
+pub const MAX_CASES_PER_RUN: u64 = 1_000_000;
+
+/// Number of cases of the full (unsharded) sweep, `None` if it does not fit in 64 bits.
+pub fn case_count(spec: &SweepSpec) -> Option<u64> {
+    let speeds = spec.speeds_mm_s.len().max(1) as u64;
+    let mut n = (spec.files.len() as u64).checked_mul(speeds)?;
+    for p in &spec.parameters {
+        n = n.checked_mul(p.values.len() as u64)?;
+    }
+    Some(n)
+}
+
+/// Case number `index` of the full sweep, computed from the index alone (mixed radix: file
+/// outermost, then each `--set` key in the order given, then speed innermost), so that a
+/// shard of a huge sweep never expands the whole product. `index` must be below
+/// [`case_count`].
+pub fn case_at(spec: &SweepSpec, index: u64) -> SweepCase {
+    let speeds = spec.speeds_mm_s.len().max(1) as u64;
+    let mut rest = index;
+    let speed_mm_s = spec.speeds_mm_s.get((rest % speeds) as usize).copied();
+    rest /= speeds;
+    let mut overrides = Vec::with_capacity(spec.parameters.len());
+    for p in spec.parameters.iter().rev() {
+        let n = p.values.len() as u64;
+        overrides.push((p.key.clone(), p.values[(rest % n) as usize].clone()));
+        rest /= n;
+    }
+    overrides.reverse();
+    SweepCase {
+        index: index as usize,
+        file: spec.files[rest as usize].clone(),
+        overrides,
+        speed_mm_s,
+    }
+}
+
 /// Expand the cartesian product. Order: file (outermost), then each `--set` key in the order
 /// given (earlier keys vary slower), then speed (innermost). The order, and so every case
 /// index, depends only on the command line.
 pub fn expand(spec: &SweepSpec) -> Vec<SweepCase> {
-    let speeds: Vec<Option<f64>> = if spec.speeds_mm_s.is_empty() {
-        vec![None]
-    } else {
-        spec.speeds_mm_s.iter().map(|s| Some(*s)).collect()
-    };
-    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for p in &spec.parameters {
-        combos = combos
-            .into_iter()
-            .flat_map(|c| {
-                p.values.iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push((p.key.clone(), v.clone()));
-                    c
-                })
-            })
-            .collect();
-    }
-    let mut out = Vec::new();
-    for file in &spec.files {
-        for combo in &combos {
-            for speed in &speeds {
-                out.push(SweepCase {
-                    index: out.len(),
-                    file: file.clone(),
-                    overrides: combo.clone(),
-                    speed_mm_s: *speed,
-                });
-            }
-        }
-    }
-    out
+    let n = case_count(spec).unwrap_or(0);
+    (0..n).map(|k| case_at(spec, k)).collect()
 }

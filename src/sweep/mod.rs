@@ -12,6 +12,6 @@ pub mod run;
 pub mod shard;
 pub mod table;
 
-pub use cases::{expand, Parameter, SweepCase, SweepSpec};
+pub use cases::{case_at, case_count, expand, Parameter, SweepCase, SweepSpec, MAX_CASES_PER_RUN};
 pub use shard::Shard;
 pub use table::SweepTable;

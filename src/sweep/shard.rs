@@ -44,6 +44,22 @@ impl Shard {
         k % self.count == self.index - 1
     }
 
+    /// Case indices of this shard of a sweep of `total` cases, in order.
+    pub fn indices(&self, total: u64) -> impl Iterator<Item = u64> {
+        let step = self.count as u64;
+        (self.index as u64 - 1..total).step_by(step as usize)
+    }
+
+    /// Number of cases of this shard of a sweep of `total` cases.
+    pub fn len(&self, total: u64) -> u64 {
+        let first = self.index as u64 - 1;
+        if total <= first {
+            0
+        } else {
+            (total - first).div_ceil(self.count as u64)
+        }
+    }
+
     /// The cases of this shard, in case order.
     pub fn select(&self, cases: &[SweepCase]) -> Vec<SweepCase> {
         cases

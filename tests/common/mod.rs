@@ -16,6 +16,7 @@ pub fn with_stdin(args: &[&str], input: &[u8]) -> Output {
         .args(args)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
         .spawn()
         .expect("stepflex starts");
     child
