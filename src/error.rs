@@ -172,3 +172,14 @@ impl Error {
         }
     }
 }
+
+/// A number for a message: plain between 1e-4 and 1e9, else in e-notation (never 300
+/// digits).
+pub fn compact(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}

@@ -37,7 +37,7 @@ pub use paper;
 pub use report;
 
 pub use cosim::SampleRecord;
-pub use error::{Error, Result};
+pub use error::{compact, Error, Result};
 pub use firmware_run::{firmware_only, FirmwareRun};
 pub use machine::Machine;
 pub use simulation::{Input, NutModel, Run, Simulation, StructureModel};

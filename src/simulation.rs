@@ -13,6 +13,7 @@ use std::sync::Arc;
 use compare::{ComparisonOptions, ComparisonOutput};
 
 use crate::cosim::{self, FirmwareStageConfig, PlantStageConfig, Recorder, RecorderOptions};
+use crate::error::compact;
 use crate::firmware_run::{DriverSettings, DEFAULT_MAX_SIMULATED_S};
 use crate::machine::Machine;
 use crate::output_dir::OutputDir;
@@ -160,6 +161,7 @@ pub struct Simulation<'m> {
     gcode: gcode::Options,
     trace_hz: f64,
     max_simulated_s: f64,
+    max_trace_bytes: u64,
     cancel: Arc<AtomicBool>,
 }
 
@@ -177,6 +179,7 @@ impl<'m> Simulation<'m> {
             gcode: gcode::Options::default(),
             trace_hz: DEFAULT_TRACE_HZ,
             max_simulated_s: DEFAULT_MAX_SIMULATED_S,
+            max_trace_bytes: crate::cosim::DEFAULT_MAX_TRACE_BYTES,
             cancel: Arc::new(AtomicBool::new(false)),
         }
     }
@@ -227,6 +230,12 @@ impl<'m> Simulation<'m> {
     /// past it stops the run with [`Error::LimitExceeded`] naming its line.
     pub fn max_simulated_s(mut self, seconds: f64) -> Self {
         self.max_simulated_s = seconds;
+        self
+    }
+
+    /// Largest `trace.csv` the run may write, bytes (default 4 GiB).
+    pub fn max_trace_bytes(mut self, bytes: u64) -> Self {
+        self.max_trace_bytes = bytes;
         self
     }
 
@@ -287,7 +296,10 @@ impl<'m> Simulation<'m> {
             if !(pace.is_finite() && (1e-6..=1e6).contains(&pace)) {
                 return Err(Error::invalid(
                     "pace",
-                    format!("must be in [1e-6, 1e6] simulated seconds per wall second, got {pace}"),
+                    format!(
+                        "must be in [1e-6, 1e6] simulated seconds per wall second, got {}",
+                        compact(pace)
+                    ),
                 ));
             }
         }
@@ -295,7 +307,10 @@ impl<'m> Simulation<'m> {
             if !(dt.is_finite() && (1e-7..=0.1).contains(&dt)) {
                 return Err(Error::invalid(
                     "dt",
-                    format!("the plant time step must be in [1e-7, 0.1] s, got {dt}"),
+                    format!(
+                        "the plant time step must be in [1e-7, 0.1] s, got {}",
+                        compact(dt)
+                    ),
                 ));
             }
         }
@@ -303,7 +318,10 @@ impl<'m> Simulation<'m> {
             if !(v.is_finite() && (1e-3..=1e5).contains(&v)) {
                 return Err(Error::invalid(
                     "speed",
-                    format!("the deposition feed must be in [0.001, 100000] mm/s, got {v}"),
+                    format!(
+                        "the deposition feed must be in [0.001, 100000] mm/s, got {}",
+                        compact(v)
+                    ),
                 ));
             }
         }
@@ -318,7 +336,7 @@ impl<'m> Simulation<'m> {
                 "trace-hz",
                 format!(
                     "trace rows per simulated second must be in [0.001, 1e7], got {}",
-                    self.trace_hz
+                    compact(self.trace_hz)
                 ),
             ));
         }
@@ -381,6 +399,7 @@ impl<'m> Simulation<'m> {
             RecorderOptions {
                 comparison: ComparisonOptions::default(),
                 trace_every,
+                max_trace_bytes: self.max_trace_bytes,
             },
             trace,
         )?;

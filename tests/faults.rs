@@ -302,3 +302,124 @@ fn exit_codes_separate_bad_input_from_failures() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+/// Output size is bounded by a setting: past `--max-output` the run stops with exit 2 naming
+/// the limit, and nothing is left (the step CSV and the run directory are staged).
+#[test]
+fn output_size_is_bounded() {
+    let dir = temp_dir("max-output");
+    let rect = example("rectangle.gcode");
+    let csv = dir.join("steps.csv");
+    let out = stepflex()
+        .args([
+            "steps",
+            rect.to_str().unwrap(),
+            "--max-output",
+            "2000",
+            "--out",
+        ])
+        .arg(&csv)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--max-output"), "{err}");
+    assert!(!csv.exists());
+    let run_dir = dir.join("run");
+    let out = stepflex()
+        .args([
+            "run",
+            rect.to_str().unwrap(),
+            "--quiet",
+            "--max-output",
+            "5000",
+            "--out",
+        ])
+        .arg(&run_dir)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--max-output"), "{err}");
+    assert!(!run_dir.exists());
+    let left = std::fs::read_dir(&dir).unwrap().count();
+    assert_eq!(left, 0, "staging files left behind");
+}
+
+/// SIGINT/SIGTERM/SIGHUP stop a run: the stages stop, the staging directory is removed, the
+/// output directory is untouched, and the exit code is 128 + the signal.
+#[cfg(unix)]
+#[test]
+fn signals_stop_the_run_and_clean_up() {
+    for (signal, code) in [("TERM", 143), ("INT", 130), ("HUP", 129)] {
+        let dir = temp_dir(&format!("signal-{signal}"));
+        let out_dir = dir.join("o");
+        // Paced at real time: the circle takes about a minute.
+        let child = stepflex()
+            .args([
+                "run",
+                example("circle.gcode").to_str().unwrap(),
+                "--quiet",
+                "--pace",
+                "1",
+            ])
+            .arg("--out")
+            .arg(&out_dir)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(1500));
+        let status = std::process::Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let started = Instant::now();
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "{signal}: slow to stop"
+        );
+        assert_eq!(out.status.code(), Some(code), "{signal}");
+        assert!(!out_dir.exists(), "{signal}");
+        assert_eq!(
+            std::fs::read_dir(&dir).unwrap().count(),
+            0,
+            "{signal}: staging left"
+        );
+    }
+}
+
+/// Profile mistakes get one line naming the place and what is allowed.
+#[test]
+fn profile_errors_are_one_line_and_helpful() {
+    let dir = temp_dir("profile-errors");
+    let rect = example("rectangle.gcode");
+    let out = stepflex()
+        .args([
+            "steps",
+            rect.to_str().unwrap(),
+            "--set",
+            "beams.diamter_mm=5",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("did you mean 'beams.diameter_mm'"), "{err}");
+    let profile = dir.join("bad.toml");
+    let text = stepflex::machine::preset_toml("fabathome-model1")
+        .unwrap()
+        .replace("acceleration = \"none\"", "acceleration = \"fast\"");
+    std::fs::write(&profile, text).unwrap();
+    let out = stepflex()
+        .args(["steps", rect.to_str().unwrap(), "--machine"])
+        .arg(&profile)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("line ") && err.contains("\"none\""), "{err}");
+}

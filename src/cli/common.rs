@@ -44,6 +44,9 @@ pub struct LimitArgs {
     /// first line past it (exit 2).
     #[arg(long, value_name = "SECONDS", default_value_t = stepflex::firmware_run::DEFAULT_MAX_SIMULATED_S)]
     pub max_sim_time: f64,
+    /// Largest output file (trace.csv, the step CSV) the run may write, bytes (default 4 GiB).
+    #[arg(long, value_name = "BYTES", default_value_t = stepflex::cosim::DEFAULT_MAX_TRACE_BYTES)]
+    pub max_output: u64,
 }
 
 /// How the G-code is read.

@@ -29,7 +29,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub force: bool,
     /// Simulated seconds per wall second (1 = real time); default as fast as possible.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub pace: Option<f64>,
     /// Nuts follow the planned trajectory exactly (no step quantisation, no actuator dynamics).
     #[arg(long)]
@@ -38,13 +38,13 @@ pub struct RunArgs {
     #[arg(long)]
     pub rigid_structure: bool,
     /// Plant time step, s (default: chosen from the actuator dynamics, see the summary).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dt: Option<f64>,
     /// Rows per simulated second in trace.csv.
-    #[arg(long, default_value_t = stepflex::simulation::DEFAULT_TRACE_HZ)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = stepflex::simulation::DEFAULT_TRACE_HZ)]
     pub trace_hz: f64,
     /// Feed of every deposition move, mm/s, instead of the file's (a feed override).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub speed: Option<f64>,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
@@ -73,6 +73,7 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
         .gcode_options(gcode_options(&args.read))
         .trace_hz(args.trace_hz)
         .max_simulated_s(args.limits.max_sim_time)
+        .max_trace_bytes(args.limits.max_output)
         .cancel_flag(signals.cancel.clone());
     // The output directory is checked (and its staging created) before simulating.
     let out = args

@@ -64,6 +64,7 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
         Some(file) => CsvSink::new(Some(Box::new(file)), config.timer_hz),
         None => CsvSink::new(writer, config.timer_hz),
     };
+    sink.max_bytes = args.limits.max_output;
     sink.header().map_err(|e| out_error(&args.out, e))?;
 
     let started = Instant::now();
@@ -125,6 +126,9 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
 }
 
 fn out_error(out: &Option<PathBuf>, e: io::Error) -> stepflex::Error {
+    if e.kind() == io::ErrorKind::FileTooLarge {
+        return stepflex::Error::LimitExceeded(e.to_string());
+    }
     let path = out.clone().unwrap_or_else(|| PathBuf::from("<stdout>"));
     stepflex::Error::io("cannot write", path, e)
 }
@@ -153,6 +157,9 @@ pub struct CsvSink<'w> {
     timer_hz: u64,
     error: Option<io::Error>,
     row: Vec<u8>,
+    /// Bytes written so far and the cap (`--max-output`).
+    written: u64,
+    max_bytes: u64,
 }
 
 impl std::fmt::Debug for CsvSink<'_> {
@@ -171,6 +178,8 @@ impl<'w> CsvSink<'w> {
             timer_hz: u64::from(timer_hz.max(1)),
             error: None,
             row: Vec::with_capacity(64),
+            written: 0,
+            max_bytes: u64::MAX,
         }
     }
 
@@ -245,6 +254,17 @@ impl EventSink for CsvSink<'_> {
         });
         push_u64(row, u64::from(event.line));
         row.push(b'\n');
+        self.written += row.len() as u64;
+        if self.written > self.max_bytes {
+            self.error = Some(io::Error::new(
+                io::ErrorKind::FileTooLarge,
+                format!(
+                    "the step CSV would exceed {} bytes (line {}); raise --max-output BYTES",
+                    self.max_bytes, event.line
+                ),
+            ));
+            return;
+        }
         if let Err(e) = w.write_all(row) {
             self.error = Some(e);
         }

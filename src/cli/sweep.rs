@@ -120,7 +120,8 @@ fn sweep_run(args: SweepRunArgs, signals: &Signals) -> anyhow::Result<ExitCode> 
     for s in &args.speed {
         if !(s.is_finite() && (1e-3..=1e5).contains(s)) {
             return Err(usage!(
-                "--speed values must be in [0.001, 100000] mm/s, got {s}"
+                "--speed values must be in [0.001, 100000] mm/s, got {}",
+                stepflex::compact(*s)
             ));
         }
     }

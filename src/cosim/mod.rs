@@ -22,7 +22,7 @@ pub use firmware_stage::{FirmwareStageConfig, BATCH_STEPS};
 pub use pacing::{Pacer, PacingStats};
 pub use planned::{PlannedState, PlannedTrajectory};
 pub use plant_stage::{NutModel, PlantStage, PlantStageConfig, SampleSink};
-pub use recorder::{Recorder, RecorderOptions, TRACE_HEADER};
+pub use recorder::{Recorder, RecorderOptions, DEFAULT_MAX_TRACE_BYTES, TRACE_HEADER};
 pub use structure::{Deflection, FlexibleStructure, RigidStructure, Structure};
 pub use timestep::choose_dt_s;
 

@@ -17,7 +17,13 @@ pub struct RecorderOptions {
     pub comparison: ComparisonOptions,
     /// Write every n-th sample to the trace.
     pub trace_every: u64,
+    /// Largest trace the run may write, bytes; past it the run stops with
+    /// [`crate::Error::LimitExceeded`].
+    pub max_trace_bytes: u64,
 }
+
+/// Default cap on `trace.csv`, bytes (4 GiB: a 1.5 h print at the default rate is ~100 MB).
+pub const DEFAULT_MAX_TRACE_BYTES: u64 = 4 << 30;
 
 /// Consumes the plant thread's output on the caller's thread.
 pub struct Recorder {
@@ -29,6 +35,9 @@ pub struct Recorder {
     /// Where the trace goes, for messages.
     trace_path: PathBuf,
     trace_every: u64,
+    max_trace_bytes: u64,
+    trace_bytes: u64,
+    row: String,
     samples: u64,
     last: Option<SampleRecord>,
 }
@@ -63,6 +72,9 @@ impl Recorder {
             trace,
             trace_path,
             trace_every: opts.trace_every.max(1),
+            max_trace_bytes: opts.max_trace_bytes,
+            trace_bytes: 0,
+            row: String::with_capacity(160),
             samples: 0,
             last: None,
         })
@@ -104,9 +116,8 @@ impl Recorder {
             depositing: s.depositing,
         });
         if self.samples % self.trace_every == 0 {
-            if let Some(w) = self.trace.as_mut() {
-                write_row(w, s)
-                    .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
+            if self.trace.is_some() {
+                self.write_trace_row(s)?;
             }
         }
         self.samples += 1;
@@ -121,13 +132,14 @@ impl Recorder {
 
     /// Flush the trace (including the last sample) and finish the comparison.
     pub fn finish(mut self) -> crate::Result<ComparisonOutput> {
-        if let Some(mut w) = self.trace.take() {
+        if self.trace.is_some() {
             if let Some(last) = self.last {
                 if (self.samples - 1) % self.trace_every != 0 {
-                    write_row(&mut w, &last)
-                        .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
+                    self.write_trace_row(&last)?;
                 }
             }
+        }
+        if let Some(mut w) = self.trace.take() {
             w.flush()
                 .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))?;
         }
@@ -135,8 +147,29 @@ impl Recorder {
     }
 }
 
-fn write_row(w: &mut dyn Write, s: &SampleRecord) -> std::io::Result<()> {
-    writeln!(
+impl Recorder {
+    fn write_trace_row(&mut self, s: &SampleRecord) -> crate::Result<()> {
+        self.row.clear();
+        format_row(&mut self.row, s);
+        self.trace_bytes += self.row.len() as u64;
+        if self.trace_bytes > self.max_trace_bytes {
+            return Err(crate::Error::LimitExceeded(format!(
+                "{} would exceed {} bytes at t = {:.3} s (line {}); lower --trace-hz or raise --max-output BYTES",
+                self.trace_path.display(),
+                self.max_trace_bytes,
+                s.t_s,
+                s.line
+            )));
+        }
+        let w = self.trace.as_mut().expect("a trace writer");
+        w.write_all(self.row.as_bytes())
+            .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))
+    }
+}
+
+fn format_row(w: &mut String, s: &SampleRecord) {
+    use std::fmt::Write as _;
+    let _ = writeln!(
         w,
         "{:.6},{:.6},{:.6},{:.6},{:.6},{:.7},{:.7},{:.9},{:.9},{},{}",
         s.t_s,
@@ -150,5 +183,5 @@ fn write_row(w: &mut dyn Write, s: &SampleRecord) -> std::io::Result<()> {
         s.head.1,
         s.line,
         u8::from(s.depositing)
-    )
+    );
 }

@@ -23,9 +23,13 @@ pub fn apply_overrides(
             .ok_or_else(|| fail("expected key=value".to_string()))?;
         let key = key.trim();
         let value = parse_value(raw.trim());
+        let hint = match did_you_mean(&tree, key) {
+            Some(near) => format!("did you mean '{near}'? "),
+            None => String::new(),
+        };
         let slot = lookup_mut(&mut tree, key).ok_or_else(|| {
             fail(format!(
-                "unknown key '{key}' (see `stepflex machine show` for the keys)"
+                "unknown key '{key}' ({hint}see `stepflex machine show` for the keys)"
             ))
         })?;
         if slot.is_table() {
@@ -60,4 +64,48 @@ fn lookup_mut<'a>(tree: &'a mut toml::Value, dotted: &str) -> Option<&'a mut tom
         node = node.as_table_mut()?.get_mut(part)?;
     }
     Some(node)
+}
+
+/// Every dotted leaf key of a profile tree.
+fn leaf_keys(node: &toml::Value, prefix: &str, out: &mut Vec<String>) {
+    match node.as_table() {
+        Some(table) => {
+            for (k, v) in table {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                leaf_keys(v, &key, out);
+            }
+        }
+        None => out.push(prefix.to_string()),
+    }
+}
+
+/// The existing key nearest to a mistyped one (Levenshtein distance at most a third of its
+/// length), for "did you mean".
+fn did_you_mean(tree: &toml::Value, key: &str) -> Option<String> {
+    let mut keys = Vec::new();
+    leaf_keys(tree, "", &mut keys);
+    keys.into_iter()
+        .map(|k| (edit_distance(&k, key), k))
+        .filter(|(d, _)| *d > 0 && *d <= key.len().div_ceil(3))
+        .min()
+        .map(|(_, k)| k)
+}
+
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != *cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
 }

@@ -174,11 +174,31 @@ pub struct Frame {
 impl MachineProfile {
     /// Parse a profile from TOML text (unknown keys are errors).
     pub fn from_toml(text: &str) -> Result<Self, String> {
-        toml::from_str(text).map_err(|e| e.to_string())
+        toml::from_str(text).map_err(|e| one_line(text, &e))
     }
 
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a machine profile always serialises")
+    }
+}
+
+/// A TOML error as one line: `line L, column C: message` (toml's own text spans five lines
+/// with a source excerpt), with serde's untagged-enum message replaced by the values allowed.
+fn one_line(text: &str, e: &toml::de::Error) -> String {
+    let mut message = e.message().trim().replace('\n', " ");
+    if message.contains("did not match any variant") {
+        message = "expected a number, or the keyword this key allows (\"none\" for \
+                   firmware.acceleration, \"rigid\" for support.k_n_per_m)"
+            .to_string();
+    }
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
     }
 }

@@ -147,17 +147,6 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
     Ok(())
 }
 
-/// A number for a message: plain between 1e-4 and 1e9, else in e-notation (never 300
-/// digits).
-pub fn compact(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e9).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
-
 fn invalid(key: &str, message: impl Into<String>) -> ProfileError {
     ProfileError::Invalid {
         key: key.to_string(),
@@ -171,7 +160,7 @@ fn finite(key: &str, v: f64) -> Result<(), ProfileError> {
     } else {
         Err(invalid(
             key,
-            format!("{} is not a finite number", compact(v)),
+            format!("{} is not a finite number", crate::error::compact(v)),
         ))
     }
 }
@@ -200,9 +189,9 @@ fn within(key: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<(), Profile
             key,
             format!(
                 "{}{unit} must be in [{}, {}]{unit}",
-                compact(v),
-                compact(lo),
-                compact(hi)
+                crate::error::compact(v),
+                crate::error::compact(lo),
+                crate::error::compact(hi)
             ),
         ))
     }
@@ -213,7 +202,10 @@ fn non_negative(key: &str, v: f64) -> Result<(), ProfileError> {
     if v >= 0.0 {
         Ok(())
     } else {
-        Err(invalid(key, format!("{} must not be negative", compact(v))))
+        Err(invalid(
+            key,
+            format!("{} must not be negative", crate::error::compact(v)),
+        ))
     }
 }
 
