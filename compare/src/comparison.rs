@@ -26,7 +26,7 @@ pub const OTHER_FEATURES: &str = "(other)";
 /// How the radial deviation's circle is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum CircleMode {
-    /// Recognise a circle program from its pieces (see [`crate::compare::radial`]).
+    /// Recognise a circle program from its pieces (see [`crate::radial`]).
     Detect,
     /// This centre; the radius is the first deposition vertex's distance from it.
     Center(Point),

@@ -63,7 +63,7 @@ pub struct Method {
     pub commanded_from_samples: bool,
 }
 
-/// Everything [`crate::compare::Comparison::finish`] measured.
+/// Everything [`crate::Comparison::finish`] measured.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ComparisonSummary {
     /// Signed distance to the commanded path, left of travel positive; max/p95/p99 of |e|.

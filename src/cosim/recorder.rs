@@ -115,10 +115,8 @@ impl Recorder {
             line: s.line,
             depositing: s.depositing,
         });
-        if self.samples % self.trace_every == 0 {
-            if self.trace.is_some() {
-                self.write_trace_row(s)?;
-            }
+        if self.samples % self.trace_every == 0 && self.trace.is_some() {
+            self.write_trace_row(s)?;
         }
         self.samples += 1;
         self.last = Some(*s);
