@@ -1,0 +1,73 @@
+//! CRC-16-CCITT of a message block, computed as Klipper computes it.
+//!
+//! Klipper's `crc16_ccitt` (host `msgproto.py`, MCU `src/generic/crc16_ccitt.c`) is the
+//! reflected CCITT polynomial 0x1021 (0x8408 reflected) with initial value 0xFFFF and no final
+//! XOR, the variant catalogued as CRC-16/MCRF4XX. It is computed over the length byte, the
+//! sequence byte and the payload; the block carries it high byte first, just before the sync
+//! byte.
+//!
+//! The byte loop below is the nibble-folded form Klipper uses instead of a table: with
+//! `d = byte ^ low(crc)` and `d ^= d << 4` (8-bit), the new value is
+//! `(d << 8 | crc >> 8) ^ (d >> 4) ^ (d << 3)`, which equals eight shift-and-XOR steps of the
+//! reflected polynomial.
+
+/// CRC-16-CCITT (Klipper's, = CRC-16/MCRF4XX) of `data`.
+#[inline]
+pub fn crc16_ccitt(data: &[u8]) -> u16 {
+    let mut crc: u16 = 0xFFFF;
+    for &byte in data {
+        let mut d = byte ^ (crc as u8);
+        d ^= d << 4;
+        let d16 = u16::from(d);
+        crc = ((d16 << 8) | (crc >> 8)) ^ (d16 >> 4) ^ (d16 << 3);
+    }
+    crc
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bit-serial definition: reflected polynomial 0x8408, one bit at a time.
+    fn crc_bitwise(data: &[u8]) -> u16 {
+        let mut crc: u16 = 0xFFFF;
+        for &b in data {
+            crc ^= u16::from(b);
+            for _ in 0..8 {
+                crc = if crc & 1 != 0 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+            }
+        }
+        crc
+    }
+
+    #[test]
+    fn check_value_of_the_crc_catalogue() {
+        // CRC-16/MCRF4XX check value: the CRC of the ASCII digits "123456789".
+        assert_eq!(crc16_ccitt(b"123456789"), 0x6F91);
+        assert_eq!(crc16_ccitt(b""), 0xFFFF);
+    }
+
+    #[test]
+    fn equals_the_bit_serial_definition() {
+        let mut seed = 0x1234_5678u32;
+        for len in 0..200 {
+            let data: Vec<u8> = (0..len)
+                .map(|_| {
+                    seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+                    (seed >> 24) as u8
+                })
+                .collect();
+            assert_eq!(crc16_ccitt(&data), crc_bitwise(&data), "len {len}");
+        }
+    }
+
+    #[test]
+    fn first_block_of_a_real_klippy_stream() {
+        // Block at byte 0x58 of the reference `extrude.p00125.serial`: length 11, sequence
+        // 0x13, payload `config_digital_out oid=15 pin=8 value=1 default_value=1
+        // max_duration=0`, CRC 0x4cfc, sync.
+        let block = [0x0b, 0x13, 0x11, 0x0f, 0x08, 0x01, 0x01, 0x00, 0x4c, 0xfc, 0x7e];
+        let crc = crc16_ccitt(&block[..block.len() - 3]);
+        assert_eq!(crc.to_be_bytes(), [block[8], block[9]]);
+    }
+}

@@ -1,0 +1,381 @@
+//! Step reconstruction: runs the stepper commands of a stream as the MCU's `stepper.c` does
+//! and yields each `queue_step` as a [`StepRun`] with exact 64-bit clocks.
+//!
+//! Per stepper (MCU object id) the decoder keeps the clock of its last step and the level of
+//! its dir pin:
+//!
+//! - `config_stepper oid step_pin dir_pin invert_step step_pulse_ticks` creates the stepper at
+//!   clock 0; its name and dir sense come from the [`StepperMap`] by `step_pin`. A repeated
+//!   `config_stepper` for a known oid (klippy may send the config twice) changes nothing.
+//! - `reset_step_clock oid clock` sets the clock, unwrapped to 64 bits near the stream's
+//!   request clock ([`unwrap_near`]).
+//! - `set_next_step_dir oid dir` sets the dir pin level of the steps that follow.
+//! - `queue_step oid interval count add`: `count` times `clock += interval; step;
+//!   interval += add`. A single step with a 32-bit-truncated interval after an idle gap of
+//!   more than 2³² ticks is moved on by whole wraps ([`unwrap_far_step`]).
+//! - `stepper_get_position oid` is counted; it does not move the stepper.
+//!
+//! The *request clock* of each `queue_step` (its start clock, or for a lone step after a gap
+//! of at least `CLOCK_DIFF_MAX` its own step time, as `stepcompress.c` queues it) advances the
+//! running reference clock used by both unwraps. Everything else in the stream is decoded
+//! (so a wrong dictionary is noticed) and skipped. `queue_step` is dispatched by id before
+//! the generic parameter decoder and reads its four integers inline; no message allocates.
+
+use std::io::BufRead;
+
+use crate::block::{BlockReader, BlockStats};
+use crate::clock::{unwrap_far_step, unwrap_near, CLOCK_DIFF_MAX};
+use crate::dictionary::Dictionary;
+use crate::error::{DecodeError, DecodeErrorKind, DictionaryError};
+use crate::format::MessageFormat;
+use crate::message::{decode_args, read_id, Arg};
+use crate::step_run::{StepEvent, StepRun};
+use crate::stepper_map::StepperMap;
+use crate::vlq;
+
+/// The formats the decoder relies on, parameter names in wire order.
+const QUEUE_STEP: (&str, &[&str]) = ("queue_step", &["oid", "interval", "count", "add"]);
+const SET_DIR: (&str, &[&str]) = ("set_next_step_dir", &["oid", "dir"]);
+const RESET_CLOCK: (&str, &[&str]) = ("reset_step_clock", &["oid", "clock"]);
+const CONFIG_STEPPER: (&str, &[&str]) =
+    ("config_stepper", &["oid", "step_pin", "dir_pin", "invert_step", "step_pulse_ticks"]);
+const GET_POSITION: (&str, &[&str]) = ("stepper_get_position", &["oid"]);
+
+/// One configured stepper and its running state.
+#[derive(Debug, Clone)]
+pub struct Stepper {
+    oid: u8,
+    name: Option<String>,
+    rank: u32,
+    step_pin: i64,
+    dir_pin: i64,
+    invert_step: bool,
+    step_pulse_ticks: u32,
+    dir_invert: bool,
+    clock: u64,
+    dir_level: bool,
+    total_steps: u64,
+    net_steps: i64,
+    queue_steps: u64,
+    position_queries: u64,
+}
+
+impl Stepper {
+    pub fn oid(&self) -> u8 {
+        self.oid
+    }
+    /// Klipper's stepper name (`stepper_x`, `extruder`), if the printer.cfg names it.
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+    /// Position in the tie order of time-ordered output (x, y, z, extruder, then the rest).
+    pub fn rank(&self) -> u32 {
+        self.rank
+    }
+    /// The step pin as the dictionary's `pin` enumeration value.
+    pub fn step_pin(&self) -> i64 {
+        self.step_pin
+    }
+    pub fn dir_pin(&self) -> i64 {
+        self.dir_pin
+    }
+    pub fn invert_step(&self) -> bool {
+        self.invert_step
+    }
+    pub fn step_pulse_ticks(&self) -> u32 {
+        self.step_pulse_ticks
+    }
+    /// Whether a high dir pin means decreasing position (`!` on the printer.cfg `dir_pin`).
+    pub fn dir_invert(&self) -> bool {
+        self.dir_invert
+    }
+    /// Clock of the last step queued so far (or of the last `reset_step_clock`).
+    pub fn clock(&self) -> u64 {
+        self.clock
+    }
+    /// Steps so far (sum of `queue_step` counts).
+    pub fn total_steps(&self) -> u64 {
+        self.total_steps
+    }
+    /// Steps increasing the position minus steps decreasing it.
+    pub fn net_steps(&self) -> i64 {
+        self.net_steps
+    }
+    pub fn queue_step_messages(&self) -> u64 {
+        self.queue_steps
+    }
+    pub fn position_queries(&self) -> u64 {
+        self.position_queries
+    }
+}
+
+/// Message counters of the decoder.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepStats {
+    pub messages: u64,
+    pub queue_steps: u64,
+    pub steps: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Ids {
+    queue_step: i32,
+    set_dir: i32,
+    reset_clock: i32,
+    config: i32,
+    get_position: Option<i32>,
+}
+
+/// Streams the [`StepRun`]s of a Klipper host → MCU byte stream, in stream order, in constant
+/// memory.
+#[derive(Debug)]
+pub struct StepDecoder<'d, R> {
+    blocks: BlockReader<R>,
+    dict: &'d Dictionary,
+    map: StepperMap,
+    ids: Ids,
+    pos: usize,
+    args: Vec<Arg>,
+    /// By oid.
+    steppers: Vec<Option<Stepper>>,
+    running_clock: u64,
+    stats: StepStats,
+}
+
+fn lookup(dict: &Dictionary, want: (&'static str, &'static [&'static str])) -> Result<Option<i32>, DictionaryError> {
+    let Some(f) = dict.format_by_name(want.0) else { return Ok(None) };
+    let names: Vec<&str> = f.params.iter().map(|p| p.name.as_str()).collect();
+    let ints = f.params.iter().all(|p| p.kind != crate::format::ParamKind::Bytes);
+    if names != want.1 || !ints {
+        return Err(DictionaryError::UnexpectedFormat {
+            name: want.0,
+            found: f.format.clone(),
+            expected: match want.0 {
+                "queue_step" => "queue_step oid=%c interval=%u count=%hu add=%hi",
+                "set_next_step_dir" => "set_next_step_dir oid=%c dir=%c",
+                "reset_step_clock" => "reset_step_clock oid=%c clock=%u",
+                "config_stepper" => {
+                    "config_stepper oid=%c step_pin=%c dir_pin=%c invert_step=%c step_pulse_ticks=%u"
+                }
+                _ => "stepper_get_position oid=%c",
+            },
+        });
+    }
+    Ok(Some(f.id))
+}
+
+impl<'d, R: BufRead> StepDecoder<'d, R> {
+    /// A decoder of `reader` with dictionary `dict`; `map` names the steppers (use
+    /// [`StepperMap::default`] for none: oids only, no dir inversion).
+    pub fn new(reader: R, dict: &'d Dictionary, map: StepperMap) -> Result<Self, DictionaryError> {
+        let need = |w: (&'static str, &'static [&'static str])| {
+            lookup(dict, w)?.ok_or(DictionaryError::MissingCommand(w.0))
+        };
+        let ids = Ids {
+            queue_step: need(QUEUE_STEP)?,
+            set_dir: need(SET_DIR)?,
+            reset_clock: need(RESET_CLOCK)?,
+            config: need(CONFIG_STEPPER)?,
+            get_position: lookup(dict, GET_POSITION)?,
+        };
+        Ok(StepDecoder {
+            blocks: BlockReader::new(reader),
+            dict,
+            map,
+            ids,
+            pos: 0,
+            args: Vec::with_capacity(16),
+            steppers: Vec::new(),
+            running_clock: 0,
+            stats: StepStats::default(),
+        })
+    }
+
+    /// The next run of steps, `Ok(None)` at the end of the stream.
+    pub fn next_run(&mut self) -> Result<Option<StepRun>, DecodeError> {
+        loop {
+            while self.pos >= self.blocks.payload().len() {
+                if !self.blocks.advance()? {
+                    return Ok(None);
+                }
+                self.pos = 0;
+            }
+            let offset = self.blocks.offset();
+            match self.next_message() {
+                Ok(Some(run)) => return Ok(Some(run)),
+                Ok(None) => {}
+                Err(kind) => return Err(DecodeError::new(offset, kind)),
+            }
+        }
+    }
+
+    /// Calls `f` for every step, per stepper in time order, all steppers in stream order
+    /// (not merged in time: see [`TimeOrderedSteps`](crate::TimeOrderedSteps) for that).
+    pub fn for_each_step(&mut self, mut f: impl FnMut(StepEvent)) -> Result<(), DecodeError> {
+        while let Some(run) = self.next_run()? {
+            run.for_each(&mut f);
+        }
+        Ok(())
+    }
+
+    /// Decodes one message of the current block; a `queue_step` gives its run.
+    #[inline]
+    fn next_message(&mut self) -> Result<Option<StepRun>, DecodeErrorKind> {
+        let payload = self.blocks.payload();
+        let id = read_id(payload, &mut self.pos)?;
+        self.stats.messages += 1;
+        if id == self.ids.queue_step {
+            let at = self.pos;
+            let mut int = || {
+                vlq::decode(payload, &mut self.pos).ok_or_else(|| DecodeErrorKind::Overrun {
+                    name: QUEUE_STEP.0.to_string(),
+                    at,
+                })
+            };
+            let (oid, interval, count, add) = (int()?, int()?, int()?, int()? as i32);
+            return self.queue_step(oid, interval, count, add).map(Some);
+        }
+        let format: &MessageFormat = self
+            .dict
+            .format_by_id(id)
+            .ok_or(DecodeErrorKind::UnknownId { id })?;
+        decode_args(format, payload, &mut self.pos, &mut self.args)?;
+        let a = |i: usize| self.args[i].int().unwrap_or(0);
+        if id == self.ids.set_dir {
+            let (oid, dir) = (a(0), a(1));
+            self.stepper_mut(oid, SET_DIR.0)?.dir_level = dir != 0;
+        } else if id == self.ids.reset_clock {
+            let (oid, clock) = (a(0), a(1) as u32);
+            let reference = self.running_clock;
+            self.stepper_mut(oid, RESET_CLOCK.0)?.clock = unwrap_near(clock, reference);
+        } else if id == self.ids.config {
+            let (oid, step_pin, dir_pin, invert_step, pulse) = (a(0), a(1), a(2), a(3), a(4));
+            self.configure(oid, step_pin, dir_pin, invert_step != 0, pulse as u32)?;
+        } else if Some(id) == self.ids.get_position {
+            let oid = a(0);
+            self.stepper_mut(oid, GET_POSITION.0)?.position_queries += 1;
+        }
+        Ok(None)
+    }
+
+    fn configure(
+        &mut self,
+        oid: i64,
+        step_pin: i64,
+        dir_pin: i64,
+        invert_step: bool,
+        step_pulse_ticks: u32,
+    ) -> Result<(), DecodeErrorKind> {
+        let oid8 = u8::try_from(oid).map_err(|_| DecodeErrorKind::ParamOutOfRange {
+            name: CONFIG_STEPPER.0,
+            param: "oid",
+            value: oid,
+        })?;
+        let slot = usize::from(oid8);
+        if self.steppers.len() <= slot {
+            self.steppers.resize(slot + 1, None);
+        }
+        if self.steppers[slot].is_some() {
+            return Ok(());
+        }
+        let spec = self.map.by_step_pin(step_pin);
+        self.steppers[slot] = Some(Stepper {
+            oid: oid8,
+            name: spec.map(|s| s.name.clone()),
+            rank: spec.map_or(StepperMap::UNNAMED_RANK + u32::from(oid8), |s| s.rank),
+            step_pin,
+            dir_pin,
+            invert_step,
+            step_pulse_ticks,
+            dir_invert: spec.is_some_and(|s| s.dir_invert),
+            clock: 0,
+            dir_level: false,
+            total_steps: 0,
+            net_steps: 0,
+            queue_steps: 0,
+            position_queries: 0,
+        });
+        Ok(())
+    }
+
+    #[inline]
+    fn stepper_mut(&mut self, oid: i64, name: &'static str) -> Result<&mut Stepper, DecodeErrorKind> {
+        usize::try_from(oid)
+            .ok()
+            .and_then(|i| self.steppers.get_mut(i))
+            .and_then(Option::as_mut)
+            .ok_or(DecodeErrorKind::UnconfiguredStepper { name, oid: oid as u32 })
+    }
+
+    #[inline]
+    fn queue_step(&mut self, oid: u32, interval: u32, count: u32, add: i32) -> Result<StepRun, DecodeErrorKind> {
+        let range = |param, value: i64| DecodeErrorKind::ParamOutOfRange { name: QUEUE_STEP.0, param, value };
+        let count = u16::try_from(count)
+            .ok()
+            .filter(|&c| c > 0)
+            .ok_or(range("count", i64::from(count)))?;
+        let add = i16::try_from(add).map_err(|_| range("add", i64::from(add)))?;
+        let running = self.running_clock;
+        let st = self.stepper_mut(i64::from(oid), QUEUE_STEP.0)?;
+        let start = st.clock;
+        let mut interval = u64::from(interval);
+        let mut request_clock = start;
+        if count == 1 {
+            let t = unwrap_far_step(start + interval, running);
+            interval = t - start;
+            if interval >= CLOCK_DIFF_MAX {
+                request_clock = t;
+            }
+        }
+        let n = i64::from(count);
+        let last_interval = interval as i64 + i64::from(add) * (n - 1);
+        if last_interval < 0 {
+            return Err(DecodeErrorKind::NegativeInterval { oid: st.oid, count });
+        }
+        let dir = st.dir_level != st.dir_invert;
+        let run = StepRun { oid: st.oid, start_clock: start, interval_ticks: interval, count, add_ticks: add, dir };
+        st.clock = run.last_clock();
+        st.total_steps += u64::from(count);
+        st.net_steps += if dir { n } else { -n };
+        st.queue_steps += 1;
+        self.stats.queue_steps += 1;
+        self.stats.steps += u64::from(count);
+        if request_clock > self.running_clock {
+            self.running_clock = request_clock;
+        }
+        Ok(run)
+    }
+
+    /// The stepper with object id `oid`, once configured.
+    pub fn stepper(&self, oid: u8) -> Option<&Stepper> {
+        self.steppers.get(usize::from(oid))?.as_ref()
+    }
+
+    /// The configured steppers, by oid.
+    pub fn steppers(&self) -> impl Iterator<Item = &Stepper> {
+        self.steppers.iter().flatten()
+    }
+
+    /// The largest request clock seen so far: the reference of the clock unwraps, and (less
+    /// `CLOCK_DIFF_MAX`) a lower bound of every step still to come.
+    pub fn running_clock(&self) -> u64 {
+        self.running_clock
+    }
+
+    pub fn stats(&self) -> StepStats {
+        self.stats
+    }
+
+    /// Byte offset of the block the last message came from.
+    pub fn block_offset(&self) -> u64 {
+        self.blocks.offset()
+    }
+
+    pub fn block_stats(&self) -> BlockStats {
+        self.blocks.stats()
+    }
+
+    pub fn dictionary(&self) -> &'d Dictionary {
+        self.dict
+    }
+}
