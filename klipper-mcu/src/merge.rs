@@ -264,7 +264,8 @@ mod tests {
         s.queue_step(0, 1_000_000_000, 1, 0).queue_step(0, 1_000_000_000, 1, 0);
         s.queue_step(0, 100, 1, 0).queue_step(1, 10, 1, 0);
         let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
-        let d = StepDecoder::new(&s.finish()[..], &dict, StepperMap::default()).unwrap();
+        let bytes = s.finish();
+        let d = StepDecoder::new(&bytes[..], &dict, StepperMap::default()).unwrap();
         let out: Vec<_> = TimeOrderedSteps::new(d).collect();
         let err = out.last().unwrap().as_ref().unwrap_err();
         assert!(matches!(err.kind, DecodeErrorKind::OutOfOrder { oid: 1, clock: 10, .. }), "{err}");

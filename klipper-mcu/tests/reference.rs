@@ -71,7 +71,8 @@ fn check_run(
         totals.insert(name, (s.total_steps(), s.net_steps()));
     }
     if cut.is_none() {
-        assert_eq!(window, totals, "{serial}: merged steps vs the decoder's totals");
+        let stepping: BTreeMap<_, _> = totals.iter().filter(|(_, t)| t.0 > 0).map(|(k, v)| (k.clone(), *v)).collect();
+        assert_eq!(window, stepping, "{serial}: merged steps vs the decoder's totals");
     } else {
         totals.insert("#window".into(), (compared, 0));
         for (k, v) in window {
