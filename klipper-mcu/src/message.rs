@@ -100,8 +100,9 @@ impl<'a> Message<'a> {
 }
 
 impl std::fmt::Display for Message<'_> {
-    /// `queue_step oid=2 interval=1000 count=3 add=-1`, as `parsedump.py` writes it (buffers
-    /// as Rust byte-string escapes).
+    /// `queue_step oid=2 interval=1000 count=3 add=-1`, as `parsedump.py` writes it, except
+    /// that enumerated values stay numbers (`step_pin=0`, not `gpio0`) and buffers are
+    /// written as escaped byte strings.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.format.name)?;
         for (p, a) in self.format.params.iter().zip(self.args) {

@@ -379,3 +379,80 @@ impl<'d, R: BufRead> StepDecoder<'d, R> {
         self.dict
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::clock::WRAP;
+    use crate::test_stream::{Stream, TINY_DICT};
+    use crate::TimeOrderedSteps;
+
+    fn decode(s: &Stream) -> Result<Vec<(u8, u64, bool)>, DecodeError> {
+        let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
+        let bytes = s.finish();
+        let d = StepDecoder::new(&bytes[..], &dict, StepperMap::default()).unwrap();
+        TimeOrderedSteps::new(d).map(|e| e.map(|e| (e.oid, e.clock, e.dir))).collect()
+    }
+
+    #[test]
+    fn lone_step_after_a_gap_beyond_the_32_bit_wrap_is_moved_on() {
+        let mut s = Stream::default();
+        s.config(0, 0).config(1, 3);
+        // oid 1 steps every 0.6e9 ticks (below CLOCK_DIFF_MAX: request clock = start) up to
+        // 99.6e9; oid 0 is idle until 100e9, sent as a lone step with the gap mod 2^32.
+        for _ in 0..166 {
+            s.queue_step(1, 600_000_000, 1, 0);
+        }
+        let gap: u64 = 100_000_000_000;
+        s.dir(0, 1).queue_step(0, (gap % WRAP) as i64, 1, 0);
+        s.queue_step(0, 1000, 3, 10);
+        let steps = decode(&s).unwrap();
+        let oid0: Vec<(u64, bool)> = steps.iter().filter(|e| e.0 == 0).map(|e| (e.1, e.2)).collect();
+        assert_eq!(oid0, [(gap, true), (gap + 1000, true), (gap + 2010, true), (gap + 3030, true)]);
+        assert!(steps.windows(2).all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)), "time order");
+        assert_eq!(steps.len(), 166 + 4);
+    }
+
+    #[test]
+    fn reset_step_clock_unwraps_near_the_running_clock() {
+        let mut s = Stream::default();
+        s.config(0, 0).config(1, 3);
+        for _ in 0..10 {
+            s.queue_step(1, 600_000_000, 1, 0); // running clock reaches 5.4e9 > 2^32
+        }
+        let target: u64 = 5_500_000_000;
+        s.reset(0, (target % WRAP) as i64).queue_step(0, 7, 1, 0);
+        let steps = decode(&s).unwrap();
+        assert!(steps.contains(&(0, target + 7, false)), "{:?}", &steps[steps.len() - 3..]);
+    }
+
+    #[test]
+    fn stepper_faults_are_typed() {
+        let kind = |s: &Stream| decode(s).unwrap_err().kind;
+        let mut s = Stream::default();
+        s.queue_step(4, 10, 1, 0);
+        assert!(matches!(kind(&s), DecodeErrorKind::UnconfiguredStepper { name: "queue_step", oid: 4 }));
+        let mut s = Stream::default();
+        s.config(0, 0).queue_step(0, 10, 0, 0);
+        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "count", value: 0, .. }));
+        let mut s = Stream::default();
+        s.config(0, 0).queue_step(0, 10, 3, -20);
+        assert!(matches!(kind(&s), DecodeErrorKind::NegativeInterval { oid: 0, count: 3 }));
+        let mut s = Stream::default();
+        s.config(0, 0).queue_step(0, 10, 70_000, 0);
+        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "count", .. }));
+        let mut s = Stream::default();
+        s.config(300, 0);
+        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "oid", value: 300, .. }));
+        let mut s = Stream::default();
+        s.dir(1, 1);
+        assert!(matches!(kind(&s), DecodeErrorKind::UnconfiguredStepper { name: "set_next_step_dir", .. }));
+    }
+
+    #[test]
+    fn repeated_config_keeps_the_stepper_state() {
+        let mut s = Stream::default();
+        s.config(0, 0).dir(0, 1).queue_step(0, 100, 2, 0).config(0, 0).queue_step(0, 100, 1, 0);
+        assert_eq!(decode(&s).unwrap(), [(0, 100, true), (0, 200, true), (0, 300, true)]);
+    }
+}
