@@ -89,6 +89,14 @@ impl<R: BufRead> BlockReader<R> {
         let need = usize::from(len);
         self.buf[0] = len;
         let mut have = 1;
+        // Fast path: the rest of the block is in the reader's buffer.
+        if let Ok(avail) = self.reader.fill_buf() {
+            if avail.len() >= need - 1 {
+                self.buf[1..need].copy_from_slice(&avail[..need - 1]);
+                self.reader.consume(need - 1);
+                have = need;
+            }
+        }
         while have < need {
             match self.reader.read(&mut self.buf[have..need]) {
                 Ok(0) => return err(DecodeErrorKind::Truncated { have, need }),

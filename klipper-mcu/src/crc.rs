@@ -6,14 +6,71 @@
 //! sequence byte and the payload; the block carries it high byte first, just before the sync
 //! byte.
 //!
-//! The byte loop below is the nibble-folded form Klipper uses instead of a table: with
+//! Klipper computes it without a table, folding each byte in by nibbles: with
 //! `d = byte ^ low(crc)` and `d ^= d << 4` (8-bit), the new value is
-//! `(d << 8 | crc >> 8) ^ (d >> 4) ^ (d << 3)`, which equals eight shift-and-XOR steps of the
-//! reflected polynomial.
+//! `(d << 8 | crc >> 8) ^ (d >> 4) ^ (d << 3)`, eight shift-and-XOR steps of the reflected
+//! polynomial at once ([`crc16_ccitt_nibble`]). The decoder uses equivalent tables built at
+//! compile time, eight bytes per step ([`crc16_ccitt`]); the tests hold both equal to the
+//! bit-serial definition.
+
+/// `TABLES[k][i]`: the CRC register (from 0) after byte `i` followed by `k` zero bytes.
+/// `TABLES[0]` is the classic byte table of the reflected polynomial 0x8408.
+const TABLES: [[u16; 256]; 8] = {
+    let mut t = [[0u16; 256]; 8];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u16;
+        let mut bit = 0;
+        while bit < 8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+            bit += 1;
+        }
+        t[0][i] = crc;
+        i += 1;
+    }
+    let mut k = 1;
+    while k < 8 {
+        let mut i = 0;
+        while i < 256 {
+            let prev = t[k - 1][i];
+            t[k][i] = (prev >> 8) ^ t[0][(prev & 0xFF) as usize];
+            i += 1;
+        }
+        k += 1;
+    }
+    t
+};
 
 /// CRC-16-CCITT (Klipper's, = CRC-16/MCRF4XX) of `data`.
+///
+/// Eight bytes at a time ("slicing-by-8"): the CRC is linear, so the register after eight
+/// bytes is the XOR of each byte's contribution pushed through the zero bytes after it,
+/// `TABLES[7 − j][byte_j]`, with the old register folded into the first two bytes (it is 16
+/// bits wide). The tail goes byte by byte through `TABLES[0]`.
 #[inline]
 pub fn crc16_ccitt(data: &[u8]) -> u16 {
+    let mut crc: u16 = 0xFFFF;
+    let mut chunks = data.chunks_exact(8);
+    for c in &mut chunks {
+        let b0 = c[0] ^ (crc as u8);
+        let b1 = c[1] ^ ((crc >> 8) as u8);
+        crc = TABLES[7][usize::from(b0)]
+            ^ TABLES[6][usize::from(b1)]
+            ^ TABLES[5][usize::from(c[2])]
+            ^ TABLES[4][usize::from(c[3])]
+            ^ TABLES[3][usize::from(c[4])]
+            ^ TABLES[2][usize::from(c[5])]
+            ^ TABLES[1][usize::from(c[6])]
+            ^ TABLES[0][usize::from(c[7])];
+    }
+    for &byte in chunks.remainder() {
+        crc = (crc >> 8) ^ TABLES[0][usize::from((crc as u8) ^ byte)];
+    }
+    crc
+}
+
+/// The same CRC computed as Klipper writes it (`msgproto.crc16_ccitt`), nibble-folded.
+pub fn crc16_ccitt_nibble(data: &[u8]) -> u16 {
     let mut crc: u16 = 0xFFFF;
     for &byte in data {
         let mut d = byte ^ (crc as u8);
@@ -45,6 +102,7 @@ mod tests {
         // CRC-16/MCRF4XX check value: the CRC of the ASCII digits "123456789".
         assert_eq!(crc16_ccitt(b"123456789"), 0x6F91);
         assert_eq!(crc16_ccitt(b""), 0xFFFF);
+        assert_eq!(crc16_ccitt_nibble(b"123456789"), 0x6F91);
     }
 
     #[test]
@@ -58,6 +116,7 @@ mod tests {
                 })
                 .collect();
             assert_eq!(crc16_ccitt(&data), crc_bitwise(&data), "len {len}");
+            assert_eq!(crc16_ccitt_nibble(&data), crc_bitwise(&data), "len {len}");
         }
     }
 

@@ -66,6 +66,8 @@ pub enum DecodeErrorKind {
     ParamOutOfRange { name: &'static str, param: &'static str, value: i64 },
     #[error("queue_step for oid {oid} has an interval below zero within its {count} steps")]
     NegativeInterval { oid: u8, count: u16 },
+    #[error("step of oid {oid} at clock {clock} is beyond the 2^48 ticks the merge can order")]
+    ClockTooLarge { oid: u8, clock: u64 },
     #[error(
         "step of oid {oid} at clock {clock} comes after clock {emitted} was already emitted: \
          the stream is not ordered by request clock within CLOCK_DIFF_MAX"

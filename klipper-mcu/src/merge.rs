@@ -33,28 +33,38 @@ use crate::error::{DecodeError, DecodeErrorKind};
 use crate::step_decoder::StepDecoder;
 use crate::step_run::{StepEvent, StepRun, StepRunIter};
 
+/// Lanes are compared by one `u64` key, `clock << 16 | rank16`, so that choosing the
+/// earliest step is a branch-free minimum; clocks must stay below 2⁴⁸ (65 days at 50 MHz).
+const KEY_SHIFT: u32 = 16;
+const MAX_KEY_CLOCK: u64 = 1 << (64 - KEY_SHIFT);
+
+/// The 16-bit tie rank: named steppers by their rank, unnamed ones after them by oid.
+fn rank16(rank: u32, oid: u8) -> u64 {
+    if rank < 0xFF00 {
+        u64::from(rank)
+    } else {
+        0xFF00 | u64::from(oid)
+    }
+}
+
 #[derive(Debug)]
 struct Lane {
-    rank: u32,
+    rank16: u64,
     cursor: StepRunIter,
-    /// Clock of the cursor's next step; `u64::MAX` when the lane is empty.
-    next_clock: u64,
     queue: VecDeque<StepRun>,
 }
 
 impl Lane {
-    fn refill(&mut self) {
+    /// The key of the lane's next step, taking the next run when the current one is done;
+    /// `u64::MAX` when the lane is empty.
+    fn refill(&mut self) -> u64 {
         loop {
             if let Some(c) = self.cursor.peek_clock() {
-                self.next_clock = c;
-                return;
+                return (c << KEY_SHIFT) | self.rank16;
             }
             match self.queue.pop_front() {
                 Some(run) => self.cursor = run.steps(),
-                None => {
-                    self.next_clock = u64::MAX;
-                    return;
-                }
+                None => return u64::MAX,
             }
         }
     }
@@ -75,13 +85,17 @@ pub struct MergeStats {
 pub struct TimeOrderedSteps<'d, R> {
     decoder: StepDecoder<'d, R>,
     lanes: Vec<Lane>,
+    /// Key of each lane's next step (`u64::MAX`: empty), parallel to `lanes`.
+    keys: Vec<u64>,
     /// Lane index by oid.
     lane_of: Vec<Option<usize>>,
-    threshold: u64,
+    /// Keys below this are final (`threshold << 16`; `u64::MAX` at the end of the stream).
+    threshold_key: u64,
     eof: bool,
     done: bool,
-    last: (u64, u32),
-    burst: Option<(usize, u64, u32)>,
+    last_key: u64,
+    /// The lane being emitted from and the key it may emit up to (exclusive).
+    burst: Option<(usize, u64)>,
     stats: MergeStats,
 }
 
@@ -90,11 +104,12 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
         TimeOrderedSteps {
             decoder,
             lanes: Vec::new(),
+            keys: Vec::new(),
             lane_of: Vec::new(),
-            threshold: 0,
+            threshold_key: 0,
             eof: false,
             done: false,
-            last: (0, 0),
+            last_key: 0,
             burst: None,
             stats: MergeStats::default(),
         }
@@ -123,10 +138,14 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
         self.burst = None;
         let Some(run) = self.decoder.next_run()? else {
             self.eof = true;
-            self.threshold = u64::MAX;
+            self.threshold_key = u64::MAX;
             return Ok(false);
         };
         let oid = run.oid;
+        let offset = self.decoder.block_offset();
+        if run.last_clock() >= MAX_KEY_CLOCK {
+            return Err(DecodeError::new(offset, DecodeErrorKind::ClockTooLarge { oid, clock: run.last_clock() }));
+        }
         let slot = usize::from(oid);
         if self.lane_of.len() <= slot {
             self.lane_of.resize(slot + 1, None);
@@ -136,52 +155,33 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
             None => {
                 let rank = self.decoder.stepper(oid).map_or(u32::MAX, |s| s.rank());
                 self.lanes.push(Lane {
-                    rank,
+                    rank16: rank16(rank, oid),
                     cursor: StepRun { count: 0, ..run }.steps(),
-                    next_clock: u64::MAX,
                     queue: VecDeque::new(),
                 });
+                self.keys.push(u64::MAX);
                 self.lane_of[slot] = Some(self.lanes.len() - 1);
                 self.lanes.len() - 1
             }
         };
         let l = &mut self.lanes[lane];
-        if (run.first_clock(), l.rank) < self.last {
+        let first_key = (run.first_clock() << KEY_SHIFT) | l.rank16;
+        if first_key < self.last_key {
             return Err(DecodeError::new(
-                self.decoder.block_offset(),
-                DecodeErrorKind::OutOfOrder { oid, clock: run.first_clock(), emitted: self.last.0 },
+                offset,
+                DecodeErrorKind::OutOfOrder { oid, clock: run.first_clock(), emitted: self.last_key >> KEY_SHIFT },
             ));
         }
         l.queue.push_back(run);
-        if l.next_clock == u64::MAX {
-            l.refill();
+        if self.keys[lane] == u64::MAX {
+            self.keys[lane] = l.refill();
         }
         self.stats.buffered_runs += 1;
         self.stats.max_buffered_runs = self.stats.max_buffered_runs.max(self.stats.buffered_runs);
         let floor = self.decoder.running_clock().saturating_sub(CLOCK_DIFF_MAX);
-        self.threshold = self.decoder.steppers().map(|s| s.clock().max(floor)).min().unwrap_or(floor);
+        let threshold = self.decoder.steppers().map(|s| s.clock().max(floor)).min().unwrap_or(floor);
+        self.threshold_key = threshold.min(MAX_KEY_CLOCK - 1) << KEY_SHIFT;
         Ok(true)
-    }
-
-    /// Chooses the lane with the earliest (clock, rank) and the limit up to which it may
-    /// emit without rescanning.
-    fn start_burst(&mut self) -> Option<(usize, u64, u32)> {
-        let mut best: Option<usize> = None;
-        for (i, l) in self.lanes.iter().enumerate() {
-            if l.next_clock != u64::MAX
-                && best.map_or(true, |b| (l.next_clock, l.rank) < (self.lanes[b].next_clock, self.lanes[b].rank))
-            {
-                best = Some(i);
-            }
-        }
-        let b = best?;
-        let mut limit = (self.threshold, 0u32);
-        for (i, l) in self.lanes.iter().enumerate() {
-            if i != b && l.next_clock != u64::MAX && (l.next_clock, l.rank) < limit {
-                limit = (l.next_clock, l.rank);
-            }
-        }
-        Some((b, limit.0, limit.1))
     }
 }
 
@@ -191,17 +191,18 @@ impl<R: BufRead> Iterator for TimeOrderedSteps<'_, R> {
     #[inline]
     fn next(&mut self) -> Option<Self::Item> {
         loop {
-            if let Some((b, limit_clock, limit_rank)) = self.burst {
-                let l = &mut self.lanes[b];
-                if l.next_clock != u64::MAX && (l.next_clock, l.rank) < (limit_clock, limit_rank) {
-                    let ev = l.cursor.next().expect("lane has a next step");
-                    if l.cursor.remaining() == 0 {
+            if let Some((b, limit)) = self.burst {
+                let key = self.keys[b];
+                if key < limit {
+                    let l = &mut self.lanes[b];
+                    let ev = l.cursor.next()?;
+                    self.keys[b] = if l.cursor.remaining() == 0 {
                         self.stats.buffered_runs -= 1;
-                        l.refill();
+                        l.refill()
                     } else {
-                        l.next_clock = l.cursor.peek_clock().unwrap_or(u64::MAX);
-                    }
-                    self.last = (ev.clock, l.rank);
+                        (l.cursor.peek_clock().unwrap_or(0) << KEY_SHIFT) | l.rank16
+                    };
+                    self.last_key = key;
                     return Some(Ok(ev));
                 }
                 self.burst = None;
@@ -209,22 +210,25 @@ impl<R: BufRead> Iterator for TimeOrderedSteps<'_, R> {
             if self.done {
                 return None;
             }
-            match self.start_burst() {
-                Some(burst) if self.eof || self.lanes[burst.0].next_clock < self.threshold => {
-                    self.burst = Some(burst);
-                }
-                _ if self.eof => {
-                    self.done = true;
-                    return None;
-                }
-                _ => {
-                    if let Err(e) = self.pull() {
-                        self.done = true;
-                        self.eof = true;
-                        self.lanes.clear();
-                        return Some(Err(e));
-                    }
-                }
+            // Earliest and second-earliest key, branch-free selects.
+            let (mut best, mut best_lane, mut second) = (u64::MAX, 0, u64::MAX);
+            for (i, &k) in self.keys.iter().enumerate() {
+                let lt = k < best;
+                second = if lt { best } else { second.min(k) };
+                best_lane = if lt { i } else { best_lane };
+                best = if lt { k } else { best };
+            }
+            if best < self.threshold_key {
+                self.burst = Some((best_lane, second.min(self.threshold_key)));
+            } else if self.eof {
+                self.done = true;
+                return None;
+            } else if let Err(e) = self.pull() {
+                self.done = true;
+                self.eof = true;
+                self.lanes.clear();
+                self.keys.clear();
+                return Some(Err(e));
             }
         }
     }
