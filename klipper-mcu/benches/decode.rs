@@ -28,7 +28,8 @@ fn bench(c: &mut Criterion) {
     let dict = Dictionary::from_path(dir.join("klipper.dict")).expect("dictionary");
     let cfg = PrinterConfig::from_path(dir.join("cfg/printer-p00125.cfg")).expect("cfg");
     let map = StepperMap::from_config(&cfg, &dict).expect("map");
-    let serial = std::fs::read(dir.join("serial/prusaslicer-2.7.4-screw-arcfit.p00125.serial")).expect("serial");
+    let serial = std::fs::read(dir.join("serial/prusaslicer-2.7.4-screw-arcfit.p00125.serial"))
+        .expect("serial");
 
     let mut g = c.benchmark_group("klipper_serial");
     g.throughput(Throughput::Bytes(serial.len() as u64));
@@ -47,7 +48,8 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut d = StepDecoder::new(&serial[..], &dict, map.clone()).unwrap();
             let mut sum = 0u64;
-            d.for_each_step(|e| sum = sum.wrapping_add(e.clock)).unwrap();
+            d.for_each_step(|e| sum = sum.wrapping_add(e.clock))
+                .unwrap();
             sum
         })
     });

@@ -11,12 +11,19 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter};
 use std::time::Instant;
 
-use klipper_mcu::{write_trace, Dictionary, PrinterConfig, StepDecoder, StepperMap, TimeOrderedSteps};
+use klipper_mcu::{
+    write_trace, Dictionary, PrinterConfig, StepDecoder, StepperMap, TimeOrderedSteps,
+};
 
 /// Time this thread has run on a CPU (Linux `/proc/self/schedstat`, ns): on a shared
 /// machine it excludes the time other processes had the core.
 fn cpu_ns() -> Option<u64> {
-    std::fs::read_to_string("/proc/thread-self/schedstat").ok()?.split_whitespace().next()?.parse().ok()
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()?
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -61,7 +68,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 best = best.min(t.elapsed().as_secs_f64());
             }
             let cpu = cpu_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 / 20e9);
-            print!("{depth:>6}: fastest wall {:.2} ms, {:.0} MB/s", best * 1e3, mb / best);
+            print!(
+                "{depth:>6}: fastest wall {:.2} ms, {:.0} MB/s",
+                best * 1e3,
+                mb / best
+            );
             match cpu {
                 Some(c) => println!("; mean on-CPU {:.2} ms, {:.0} MB/s", c * 1e3, mb / c),
                 None => println!(),

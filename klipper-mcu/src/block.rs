@@ -71,7 +71,10 @@ impl<R: BufRead> BlockReader<R> {
         self.len = 0;
         let len = loop {
             let offset = self.next_offset;
-            match self.read_byte().map_err(|e| DecodeError::new(offset, e.into()))? {
+            match self
+                .read_byte()
+                .map_err(|e| DecodeError::new(offset, e.into()))?
+            {
                 None => return Ok(false),
                 Some(SYNC) => {
                     self.next_offset += 1;
@@ -110,7 +113,9 @@ impl<R: BufRead> BlockReader<R> {
             return err(DecodeErrorKind::BadSequence { seq });
         }
         if self.buf[need - 1] != SYNC {
-            return err(DecodeErrorKind::BadSync { found: self.buf[need - 1] });
+            return err(DecodeErrorKind::BadSync {
+                found: self.buf[need - 1],
+            });
         }
         let found = u16::from_be_bytes([self.buf[need - 3], self.buf[need - 2]]);
         let computed = crc16_ccitt(&self.buf[..need - TRAILER]);
@@ -176,7 +181,11 @@ impl<R: BufRead> BlockReader<R> {
 /// # Panics
 /// If the payload is longer than 59 bytes.
 pub fn encode_block(seq: u8, payload: &[u8], out: &mut Vec<u8>) {
-    assert!(payload.len() <= BLOCK_MAX - BLOCK_MIN, "payload of {} bytes", payload.len());
+    assert!(
+        payload.len() <= BLOCK_MAX - BLOCK_MIN,
+        "payload of {} bytes",
+        payload.len()
+    );
     let start = out.len();
     out.push((payload.len() + BLOCK_MIN) as u8);
     out.push(0x10 | (seq & 0x0F));
@@ -225,13 +234,25 @@ mod tests {
         assert_eq!(e.offset, second);
         assert!(matches!(e.kind, DecodeErrorKind::BadCrc { .. }), "{e}");
         let e = fault(s.len() - 1, 0x00);
-        assert!(matches!(e.kind, DecodeErrorKind::BadSync { found: 0 }), "{e}");
+        assert!(
+            matches!(e.kind, DecodeErrorKind::BadSync { found: 0 }),
+            "{e}"
+        );
         let e = fault(second as usize, 70);
-        assert!(matches!(e.kind, DecodeErrorKind::BadLength { len: 70 }), "{e}");
+        assert!(
+            matches!(e.kind, DecodeErrorKind::BadLength { len: 70 }),
+            "{e}"
+        );
         let e = fault(second as usize + 1, 0x21);
-        assert!(matches!(e.kind, DecodeErrorKind::BadSequence { seq: 0x21 }), "{e}");
+        assert!(
+            matches!(e.kind, DecodeErrorKind::BadSequence { seq: 0x21 }),
+            "{e}"
+        );
         let e = blocks(&s[..s.len() - 2]).unwrap_err();
         assert_eq!(e.offset, second);
-        assert!(matches!(e.kind, DecodeErrorKind::Truncated { have: 5, need: 7 }), "{e}");
+        assert!(
+            matches!(e.kind, DecodeErrorKind::Truncated { have: 5, need: 7 }),
+            "{e}"
+        );
     }
 }

@@ -52,7 +52,11 @@ pub fn unwrap_far_step(step_clock: u64, running_clock: u64) -> u64 {
 ///
 /// Exact when 10⁸ is a multiple of `clock_freq` (50 MHz: one tick = 2·10⁻⁸ s); otherwise the
 /// fraction is rounded to the nearest 10⁻⁸ s, ties up.
-pub fn write_time_s(out: &mut impl std::fmt::Write, clock: u64, clock_freq: u64) -> std::fmt::Result {
+pub fn write_time_s(
+    out: &mut impl std::fmt::Write,
+    clock: u64,
+    clock_freq: u64,
+) -> std::fmt::Result {
     let mut secs = clock / clock_freq;
     let rem = u128::from(clock % clock_freq);
     let freq = u128::from(clock_freq);
@@ -71,7 +75,11 @@ mod tests {
     #[test]
     fn nearest_unwrap() {
         assert_eq!(unwrap_near(100, 0), 100);
-        assert_eq!(unwrap_near(0xFFFF_FFF0, 5), 0xFFFF_FFF0, "no candidate below zero");
+        assert_eq!(
+            unwrap_near(0xFFFF_FFF0, 5),
+            0xFFFF_FFF0,
+            "no candidate below zero"
+        );
         assert_eq!(unwrap_near(5, 0xFFFF_FFF0), WRAP + 5);
         assert_eq!(unwrap_near(0xFFFF_FFF0, WRAP + 5), 0xFFFF_FFF0);
         assert_eq!(unwrap_near(7, 3 * WRAP + 9), 3 * WRAP + 7);
@@ -84,9 +92,18 @@ mod tests {
     fn far_step_moves_on_by_whole_wraps() {
         let running = 5 * WRAP + 1000;
         assert_eq!(unwrap_far_step(running - 10, running), running - 10);
-        assert_eq!(unwrap_far_step(running - HALF_WRAP, running), running - HALF_WRAP);
-        assert_eq!(unwrap_far_step(running - HALF_WRAP - 1, running), running - HALF_WRAP - 1 + WRAP);
-        assert_eq!(unwrap_far_step(running - 2 * WRAP - 5, running), running - 5);
+        assert_eq!(
+            unwrap_far_step(running - HALF_WRAP, running),
+            running - HALF_WRAP
+        );
+        assert_eq!(
+            unwrap_far_step(running - HALF_WRAP - 1, running),
+            running - HALF_WRAP - 1 + WRAP
+        );
+        assert_eq!(
+            unwrap_far_step(running - 2 * WRAP - 5, running),
+            running - 5
+        );
     }
 
     #[test]

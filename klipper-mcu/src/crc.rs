@@ -22,7 +22,11 @@ const TABLES: [[u16; 256]; 8] = {
         let mut crc = i as u16;
         let mut bit = 0;
         while bit < 8 {
-            crc = if crc & 1 != 0 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0x8408
+            } else {
+                crc >> 1
+            };
             bit += 1;
         }
         t[0][i] = crc;
@@ -91,7 +95,11 @@ mod tests {
         for &b in data {
             crc ^= u16::from(b);
             for _ in 0..8 {
-                crc = if crc & 1 != 0 { (crc >> 1) ^ 0x8408 } else { crc >> 1 };
+                crc = if crc & 1 != 0 {
+                    (crc >> 1) ^ 0x8408
+                } else {
+                    crc >> 1
+                };
             }
         }
         crc
@@ -125,7 +133,9 @@ mod tests {
         // Block at byte 0x58 of the reference `extrude.p00125.serial`: length 11, sequence
         // 0x13, payload `config_digital_out oid=15 pin=8 value=1 default_value=1
         // max_duration=0`, CRC 0x4cfc, sync.
-        let block = [0x0b, 0x13, 0x11, 0x0f, 0x08, 0x01, 0x01, 0x00, 0x4c, 0xfc, 0x7e];
+        let block = [
+            0x0b, 0x13, 0x11, 0x0f, 0x08, 0x01, 0x01, 0x00, 0x4c, 0xfc, 0x7e,
+        ];
         let crc = crc16_ccitt(&block[..block.len() - 3]);
         assert_eq!(crc.to_be_bytes(), [block[8], block[9]]);
     }

@@ -39,8 +39,10 @@ impl Dictionary {
     /// Reads a dictionary file.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Dictionary, DictionaryError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path)
-            .map_err(|source| DictionaryError::Io { path: path.to_path_buf(), source })?;
+        let bytes = std::fs::read(path).map_err(|source| DictionaryError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
         Dictionary::from_bytes(&bytes)
     }
 
@@ -59,7 +61,10 @@ impl Dictionary {
         let mut json = Vec::new();
         flate2::read::ZlibDecoder::new(bytes)
             .read_to_end(&mut json)
-            .map_err(|source| DictionaryError::Io { path: "<zlib dictionary>".into(), source })?;
+            .map_err(|source| DictionaryError::Io {
+                path: "<zlib dictionary>".into(),
+                source,
+            })?;
         let value: Value = serde_json::from_slice(&json)?;
         Dictionary::from_json(&value)
     }
@@ -85,7 +90,9 @@ impl Dictionary {
                 }
                 return Err(DictionaryError::MissingSection(key));
             };
-            let section = section.as_object().ok_or(DictionaryError::MissingSection(key))?;
+            let section = section
+                .as_object()
+                .ok_or(DictionaryError::MissingSection(key))?;
             for (format, id) in section {
                 let id = id
                     .as_i64()
@@ -102,7 +109,11 @@ impl Dictionary {
         }
         // msgproto.py always knows the two hard-coded identify messages.
         for (id, format, class) in [
-            (0, "identify_response offset=%u data=%.*s", MessageClass::Response),
+            (
+                0,
+                "identify_response offset=%u data=%.*s",
+                MessageClass::Response,
+            ),
             (1, "identify offset=%u count=%c", MessageClass::Command),
         ] {
             if !formats.iter().any(|f| f.id == id) {
@@ -175,16 +186,20 @@ impl Dictionary {
 
     /// A numeric constant (number or numeric string, as `get_constant_float` accepts).
     pub fn constant_f64(&self, name: &str) -> Result<Option<f64>, DictionaryError> {
-        let Some(v) = self.config.get(name) else { return Ok(None) };
+        let Some(v) = self.config.get(name) else {
+            return Ok(None);
+        };
         let parsed = match v {
             Value::Number(n) => n.as_f64(),
             Value::String(s) => s.trim().parse().ok(),
             _ => None,
         };
-        parsed.map(Some).ok_or_else(|| DictionaryError::BadConstant {
-            name: name.to_string(),
-            value: v.to_string(),
-        })
+        parsed
+            .map(Some)
+            .ok_or_else(|| DictionaryError::BadConstant {
+                name: name.to_string(),
+                value: v.to_string(),
+            })
     }
 
     /// The MCU clock frequency in Hz (`CLOCK_FREQ`), `None` if the dictionary has none.
@@ -257,10 +272,14 @@ fn parse_enumerations(
     value: Option<&Value>,
 ) -> Result<HashMap<String, HashMap<String, i64>>, DictionaryError> {
     let mut out: HashMap<String, HashMap<String, i64>> = HashMap::new();
-    let Some(obj) = value.and_then(Value::as_object) else { return Ok(out) };
+    let Some(obj) = value.and_then(Value::as_object) else {
+        return Ok(out);
+    };
     for (enum_name, entries) in obj {
         let map = out.entry(enum_name.clone()).or_default();
-        let Some(entries) = entries.as_object() else { continue };
+        let Some(entries) = entries.as_object() else {
+            continue;
+        };
         for (entry, v) in entries {
             let bad = || DictionaryError::BadEnumeration {
                 enumeration: enum_name.clone(),
@@ -271,7 +290,10 @@ fn parse_enumerations(
                 continue;
             }
             let range = v.as_array().filter(|a| a.len() == 2).ok_or_else(bad)?;
-            let (start, count) = (range[0].as_i64().ok_or_else(bad)?, range[1].as_i64().ok_or_else(bad)?);
+            let (start, count) = (
+                range[0].as_i64().ok_or_else(bad)?,
+                range[1].as_i64().ok_or_else(bad)?,
+            );
             if !(0..=1 << 20).contains(&count) {
                 return Err(bad());
             }
@@ -335,11 +357,23 @@ mod tests {
     #[test]
     fn duplicate_ids_and_compressed_input_are_errors() {
         let doc = serde_json::json!({"commands": {"a": 3, "b": 3}, "responses": {}});
-        assert!(matches!(Dictionary::from_json(&doc), Err(DictionaryError::DuplicateId { id: 3, .. })));
+        assert!(matches!(
+            Dictionary::from_json(&doc),
+            Err(DictionaryError::DuplicateId { id: 3, .. })
+        ));
         let doc = serde_json::json!({"commands": {}});
-        assert!(matches!(Dictionary::from_json(&doc), Err(DictionaryError::MissingSection("responses"))));
+        assert!(matches!(
+            Dictionary::from_json(&doc),
+            Err(DictionaryError::MissingSection("responses"))
+        ));
         #[cfg(not(feature = "zlib"))]
-        assert!(matches!(Dictionary::from_bytes(&[0x78, 0x9C, 1, 2]), Err(DictionaryError::Compressed)));
-        assert!(matches!(Dictionary::from_bytes(b"{\"commands\""), Err(DictionaryError::Json(_))));
+        assert!(matches!(
+            Dictionary::from_bytes(&[0x78, 0x9C, 1, 2]),
+            Err(DictionaryError::Compressed)
+        ));
+        assert!(matches!(
+            Dictionary::from_bytes(b"{\"commands\""),
+            Err(DictionaryError::Json(_))
+        ));
     }
 }

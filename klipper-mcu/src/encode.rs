@@ -32,7 +32,11 @@ pub enum EncodeError {
     #[error("no message `{0}` in the dictionary")]
     UnknownMessage(String),
     #[error("`{name}` takes {expected} values, {given} given")]
-    Arity { name: String, expected: usize, given: usize },
+    Arity {
+        name: String,
+        expected: usize,
+        given: usize,
+    },
     #[error("`{name}` parameter {index} is a buffer; use `push_bytes`")]
     NotAnInteger { name: String, index: usize },
     #[error("`{name}` value {value} is not a 32-bit integer")]
@@ -53,23 +57,41 @@ pub struct StreamWriter<'d> {
 
 impl<'d> StreamWriter<'d> {
     pub fn new(dict: &'d Dictionary) -> Self {
-        StreamWriter { dict, out: Vec::new(), payload: Vec::new(), seq: 1 }
+        StreamWriter {
+            dict,
+            out: Vec::new(),
+            payload: Vec::new(),
+            seq: 1,
+        }
     }
 
     /// Appends message `name` with integer parameters `values`.
     pub fn push(&mut self, name: &str, values: &[i64]) -> Result<&mut Self, EncodeError> {
-        let f = self.dict.format_by_name(name).ok_or_else(|| EncodeError::UnknownMessage(name.to_string()))?;
+        let f = self
+            .dict
+            .format_by_name(name)
+            .ok_or_else(|| EncodeError::UnknownMessage(name.to_string()))?;
         if f.params.len() != values.len() {
-            return Err(EncodeError::Arity { name: name.to_string(), expected: f.params.len(), given: values.len() });
+            return Err(EncodeError::Arity {
+                name: name.to_string(),
+                expected: f.params.len(),
+                given: values.len(),
+            });
         }
         let mut msg = Vec::new();
         vlq::encode(i64::from(f.id), &mut msg);
         for (i, (p, &v)) in f.params.iter().zip(values).enumerate() {
             if p.kind == ParamKind::Bytes {
-                return Err(EncodeError::NotAnInteger { name: name.to_string(), index: i });
+                return Err(EncodeError::NotAnInteger {
+                    name: name.to_string(),
+                    index: i,
+                });
             }
             if !(-(1i64 << 31)..(1i64 << 32)).contains(&v) {
-                return Err(EncodeError::OutOfRange { name: name.to_string(), value: v });
+                return Err(EncodeError::OutOfRange {
+                    name: name.to_string(),
+                    value: v,
+                });
             }
             vlq::encode(v, &mut msg);
         }

@@ -8,7 +8,10 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum DictionaryError {
     #[error("cannot read data dictionary {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("data dictionary is zlib-compressed; build with the `zlib` feature or decompress it")]
     Compressed,
     #[error("data dictionary is not valid JSON: {0}")]
@@ -18,13 +21,21 @@ pub enum DictionaryError {
     #[error("message format `{format}` has {what}")]
     BadFormat { format: String, what: &'static str },
     #[error("message id {id} is used twice (`{first}` and `{second}`)")]
-    DuplicateId { id: i32, first: String, second: String },
+    DuplicateId {
+        id: i32,
+        first: String,
+        second: String,
+    },
     #[error("enumeration `{enumeration}` entry `{entry}` is neither a number nor [start, count]")]
     BadEnumeration { enumeration: String, entry: String },
     #[error("data dictionary has no command `{0}`, needed to reconstruct steps")]
     MissingCommand(&'static str),
     #[error("command `{name}` has format `{found}`, the step decoder needs `{expected}`")]
-    UnexpectedFormat { name: &'static str, found: String, expected: &'static str },
+    UnexpectedFormat {
+        name: &'static str,
+        found: String,
+        expected: &'static str,
+    },
     #[error("constant `{name}` is `{value}`, not a number")]
     BadConstant { name: String, value: String },
 }
@@ -63,7 +74,11 @@ pub enum DecodeErrorKind {
     #[error("`{name}` for oid {oid}, which no config_stepper has configured")]
     UnconfiguredStepper { name: &'static str, oid: u32 },
     #[error("`{name}` parameter `{param}` = {value} is out of range")]
-    ParamOutOfRange { name: &'static str, param: &'static str, value: i64 },
+    ParamOutOfRange {
+        name: &'static str,
+        param: &'static str,
+        value: i64,
+    },
     #[error("queue_step for oid {oid} has an interval below zero within its {count} steps")]
     NegativeInterval { oid: u8, count: u16 },
     #[error("step of oid {oid} at clock {clock} is beyond the 2^48 ticks the merge can order")]

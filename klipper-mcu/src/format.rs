@@ -82,7 +82,9 @@ impl MessageFormat {
         let name = words.next().ok_or_else(|| bad(format, "empty format"))?;
         let mut params = Vec::new();
         for word in words {
-            let (pname, conv) = word.split_once('=').ok_or_else(|| bad(format, "a parameter without `=`"))?;
+            let (pname, conv) = word
+                .split_once('=')
+                .ok_or_else(|| bad(format, "a parameter without `=`"))?;
             let kind = ParamKind::from_conversion(conv)
                 .ok_or_else(|| bad(format, "an unknown `%` conversion"))?;
             // msgproto.py: the first enumeration whose name equals the parameter name or is
@@ -91,9 +93,19 @@ impl MessageFormat {
                 .iter()
                 .find(|e| pname == **e || pname.strip_suffix(**e).is_some_and(|p| p.ends_with('_')))
                 .map(|e| e.to_string());
-            params.push(ParamSpec { name: pname.to_string(), kind, enumeration });
+            params.push(ParamSpec {
+                name: pname.to_string(),
+                kind,
+                enumeration,
+            });
         }
-        Ok(MessageFormat { id, name: name.to_string(), format: format.to_string(), class, params })
+        Ok(MessageFormat {
+            id,
+            name: name.to_string(),
+            format: format.to_string(),
+            class,
+            params,
+        })
     }
 
     /// Parses a debug `output()` format: printf text whose `%…` conversions are the
@@ -112,7 +124,11 @@ impl MessageFormat {
                 .find(|c| rest.starts_with(c))
                 .ok_or_else(|| bad(format, "an unknown `%` conversion"))?;
             let kind = ParamKind::from_conversion(conv).expect("listed conversion");
-            params.push(ParamSpec { name: format!("arg{}", params.len()), kind, enumeration: None });
+            params.push(ParamSpec {
+                name: format!("arg{}", params.len()),
+                kind,
+                enumeration: None,
+            });
             rest = &rest[conv.len()..];
         }
         Ok(MessageFormat {
@@ -131,7 +147,10 @@ impl MessageFormat {
 }
 
 fn bad(format: &str, what: &'static str) -> DictionaryError {
-    DictionaryError::BadFormat { format: format.to_string(), what }
+    DictionaryError::BadFormat {
+        format: format.to_string(),
+        what,
+    }
 }
 
 #[cfg(test)]

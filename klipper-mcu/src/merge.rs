@@ -144,7 +144,13 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
         let oid = run.oid;
         let offset = self.decoder.block_offset();
         if run.last_clock() >= MAX_KEY_CLOCK {
-            return Err(DecodeError::new(offset, DecodeErrorKind::ClockTooLarge { oid, clock: run.last_clock() }));
+            return Err(DecodeError::new(
+                offset,
+                DecodeErrorKind::ClockTooLarge {
+                    oid,
+                    clock: run.last_clock(),
+                },
+            ));
         }
         let slot = usize::from(oid);
         if self.lane_of.len() <= slot {
@@ -169,7 +175,11 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
         if first_key < self.last_key {
             return Err(DecodeError::new(
                 offset,
-                DecodeErrorKind::OutOfOrder { oid, clock: run.first_clock(), emitted: self.last_key >> KEY_SHIFT },
+                DecodeErrorKind::OutOfOrder {
+                    oid,
+                    clock: run.first_clock(),
+                    emitted: self.last_key >> KEY_SHIFT,
+                },
             ));
         }
         l.queue.push_back(run);
@@ -179,7 +189,12 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
         self.stats.buffered_runs += 1;
         self.stats.max_buffered_runs = self.stats.max_buffered_runs.max(self.stats.buffered_runs);
         let floor = self.decoder.running_clock().saturating_sub(CLOCK_DIFF_MAX);
-        let threshold = self.decoder.steppers().map(|s| s.clock().max(floor)).min().unwrap_or(floor);
+        let threshold = self
+            .decoder
+            .steppers()
+            .map(|s| s.clock().max(floor))
+            .min()
+            .unwrap_or(floor);
         self.threshold_key = threshold.min(MAX_KEY_CLOCK - 1) << KEY_SHIFT;
         Ok(true)
     }
@@ -243,7 +258,9 @@ mod tests {
     fn merged(bytes: &[u8]) -> Vec<(u8, u64)> {
         let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
         let d = StepDecoder::new(bytes, &dict, StepperMap::default()).unwrap();
-        TimeOrderedSteps::new(d).map(|e| e.map(|e| (e.oid, e.clock)).unwrap()).collect()
+        TimeOrderedSteps::new(d)
+            .map(|e| e.map(|e| (e.oid, e.clock)).unwrap())
+            .collect()
     }
 
     #[test]
@@ -252,7 +269,9 @@ mod tests {
         s.config(0, 0).config(1, 3);
         // oid 0: a long run first (100, 200, …, 1000); oid 1 later in the stream but earlier
         // in time, with a tie at 500.
-        s.queue_step(0, 100, 10, 0).queue_step(1, 50, 2, 400).queue_step(1, 300, 1, 0);
+        s.queue_step(0, 100, 10, 0)
+            .queue_step(1, 50, 2, 400)
+            .queue_step(1, 300, 1, 0);
         let got = merged(&s.finish());
         let mut want: Vec<(u8, u64)> = (1..=10).map(|k| (0, 100 * k)).collect();
         want.extend([(1, 50), (1, 500), (1, 800)]);
@@ -265,13 +284,24 @@ mod tests {
         let mut s = Stream::default();
         s.config(0, 0).config(1, 3);
         // oid 0 runs 20 s ahead (beyond CLOCK_DIFF_MAX), then oid 1 sends a step at clock 10.
-        s.queue_step(0, 1_000_000_000, 1, 0).queue_step(0, 1_000_000_000, 1, 0);
+        s.queue_step(0, 1_000_000_000, 1, 0)
+            .queue_step(0, 1_000_000_000, 1, 0);
         s.queue_step(0, 100, 1, 0).queue_step(1, 10, 1, 0);
         let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
         let bytes = s.finish();
         let d = StepDecoder::new(&bytes[..], &dict, StepperMap::default()).unwrap();
         let out: Vec<_> = TimeOrderedSteps::new(d).collect();
         let err = out.last().unwrap().as_ref().unwrap_err();
-        assert!(matches!(err.kind, DecodeErrorKind::OutOfOrder { oid: 1, clock: 10, .. }), "{err}");
+        assert!(
+            matches!(
+                err.kind,
+                DecodeErrorKind::OutOfOrder {
+                    oid: 1,
+                    clock: 10,
+                    ..
+                }
+            ),
+            "{err}"
+        );
     }
 }

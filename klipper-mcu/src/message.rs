@@ -36,7 +36,9 @@ impl Arg {
 #[inline(always)]
 pub(crate) fn read_id(payload: &[u8], pos: &mut usize) -> Result<i32, DecodeErrorKind> {
     let at = *pos;
-    vlq::decode(payload, pos).map(|v| v as i32).ok_or(DecodeErrorKind::BadId { at })
+    vlq::decode(payload, pos)
+        .map(|v| v as i32)
+        .ok_or(DecodeErrorKind::BadId { at })
 }
 
 /// Decodes the parameters of `format` from `payload[*pos..]` into `args` (cleared first),
@@ -56,11 +58,18 @@ pub(crate) fn decode_args(
                 return Err(overrun(format, start));
             }
             *pos = start + 1 + len;
-            Arg::Bytes { start: (start + 1) as u8, len: len as u8 }
+            Arg::Bytes {
+                start: (start + 1) as u8,
+                len: len as u8,
+            }
         } else {
             let at = *pos;
             let raw = vlq::decode(payload, pos).ok_or_else(|| overrun(format, at))?;
-            Arg::Int(if p.kind.is_signed() { i64::from(raw as i32) } else { i64::from(raw) })
+            Arg::Int(if p.kind.is_signed() {
+                i64::from(raw as i32)
+            } else {
+                i64::from(raw)
+            })
         };
         args.push(arg);
     }
@@ -68,7 +77,10 @@ pub(crate) fn decode_args(
 }
 
 fn overrun(format: &MessageFormat, at: usize) -> DecodeErrorKind {
-    DecodeErrorKind::Overrun { name: format.name.clone(), at }
+    DecodeErrorKind::Overrun {
+        name: format.name.clone(),
+        at,
+    }
 }
 
 /// One decoded message, borrowed from the reader until its next call.
@@ -91,9 +103,9 @@ impl<'a> Message<'a> {
     /// The bytes of a buffer argument.
     pub fn bytes(&self, arg: Arg) -> Option<&'a [u8]> {
         match arg {
-            Arg::Bytes { start, len } => {
-                self.payload.get(usize::from(start)..usize::from(start) + usize::from(len))
-            }
+            Arg::Bytes { start, len } => self
+                .payload
+                .get(usize::from(start)..usize::from(start) + usize::from(len)),
             Arg::Int(_) => None,
         }
     }
@@ -130,7 +142,12 @@ pub struct MessageReader<'d, R> {
 
 impl<'d, R: BufRead> MessageReader<'d, R> {
     pub fn new(reader: R, dict: &'d Dictionary) -> MessageReader<'d, R> {
-        MessageReader { blocks: BlockReader::new(reader), dict, pos: 0, args: Vec::with_capacity(16) }
+        MessageReader {
+            blocks: BlockReader::new(reader),
+            dict,
+            pos: 0,
+            args: Vec::with_capacity(16),
+        }
     }
 
     /// The next message, `Ok(None)` at the end of the stream.
@@ -146,9 +163,17 @@ impl<'d, R: BufRead> MessageReader<'d, R> {
         let offset = self.blocks.offset();
         let fail = |kind| DecodeError::new(offset, kind);
         let id = read_id(payload, &mut self.pos).map_err(fail)?;
-        let format = self.dict.format_by_id(id).ok_or_else(|| fail(DecodeErrorKind::UnknownId { id }))?;
+        let format = self
+            .dict
+            .format_by_id(id)
+            .ok_or_else(|| fail(DecodeErrorKind::UnknownId { id }))?;
         decode_args(format, payload, &mut self.pos, &mut self.args).map_err(fail)?;
-        Ok(Some(Message { format, args: &self.args, payload, block_offset: offset }))
+        Ok(Some(Message {
+            format,
+            args: &self.args,
+            payload,
+            block_offset: offset,
+        }))
     }
 
     /// Framing counters so far.

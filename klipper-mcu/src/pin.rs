@@ -40,11 +40,18 @@ impl PinDesc {
             Some((c, p)) => (c.trim(), p.trim()),
             None => ("mcu", rest),
         };
-        let valid = |s: &str| !s.is_empty() && !s.contains(|c: char| c.is_whitespace() || "^~!:".contains(c));
+        let valid = |s: &str| {
+            !s.is_empty() && !s.contains(|c: char| c.is_whitespace() || "^~!:".contains(c))
+        };
         if !valid(chip) || !valid(pin) {
             return Err(PinError(desc.to_string()));
         }
-        Ok(PinDesc { chip: chip.to_string(), pin: pin.to_string(), invert, pull })
+        Ok(PinDesc {
+            chip: chip.to_string(),
+            pin: pin.to_string(),
+            invert,
+            pull,
+        })
     }
 }
 
@@ -55,12 +62,36 @@ mod tests {
     #[test]
     fn prefixes_and_chips() {
         let p = |s| PinDesc::parse(s).unwrap();
-        assert_eq!(p("gpio12"), PinDesc { chip: "mcu".into(), pin: "gpio12".into(), invert: false, pull: 0 });
+        assert_eq!(
+            p("gpio12"),
+            PinDesc {
+                chip: "mcu".into(),
+                pin: "gpio12".into(),
+                invert: false,
+                pull: 0
+            }
+        );
         assert_eq!(p("^gpio12").pull, 1);
-        assert_eq!(p("~!gpio12"), PinDesc { chip: "mcu".into(), pin: "gpio12".into(), invert: true, pull: -1 });
+        assert_eq!(
+            p("~!gpio12"),
+            PinDesc {
+                chip: "mcu".into(),
+                pin: "gpio12".into(),
+                invert: true,
+                pull: -1
+            }
+        );
         assert!(p(" ! gpio1 ").invert);
         assert_eq!(p("mcu:gpio12").pin, "gpio12");
-        assert_eq!(p("^!z:PA1"), PinDesc { chip: "z".into(), pin: "PA1".into(), invert: true, pull: 1 });
+        assert_eq!(
+            p("^!z:PA1"),
+            PinDesc {
+                chip: "z".into(),
+                pin: "PA1".into(),
+                invert: true,
+                pull: 1
+            }
+        );
         for bad in ["", "!", "mcu:", "a b", "!^gpio1", "gpio1:x:y"] {
             assert!(PinDesc::parse(bad).is_err(), "{bad:?}");
         }

@@ -32,19 +32,45 @@ const SAVE_CONFIG_MARKER: &str = "#*# <---------------------- SAVE_CONFIG ------
 #[non_exhaustive]
 pub enum ConfigError {
     #[error("cannot read {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{file}:{line}: {message}")]
-    Syntax { file: PathBuf, line: usize, message: String },
+    Syntax {
+        file: PathBuf,
+        line: usize,
+        message: String,
+    },
     #[error("{file}:{line}: include file `{pattern}` does not exist")]
-    IncludeNotFound { file: PathBuf, line: usize, pattern: String },
+    IncludeNotFound {
+        file: PathBuf,
+        line: usize,
+        pattern: String,
+    },
     #[error("{file}:{line}: recursive include of `{included}`")]
-    RecursiveInclude { file: PathBuf, line: usize, included: PathBuf },
+    RecursiveInclude {
+        file: PathBuf,
+        line: usize,
+        included: PathBuf,
+    },
     #[error("no section [{section}]")]
     MissingSection { section: String },
     #[error("{file}: section [{section}] has no option `{key}`")]
-    MissingOption { file: PathBuf, section: String, key: String },
+    MissingOption {
+        file: PathBuf,
+        section: String,
+        key: String,
+    },
     #[error("{file}:{line}: [{section}] {key} = `{value}` is not {expected}")]
-    BadValue { file: PathBuf, line: usize, section: String, key: String, value: String, expected: &'static str },
+    BadValue {
+        file: PathBuf,
+        line: usize,
+        section: String,
+        key: String,
+        value: String,
+        expected: &'static str,
+    },
 }
 
 /// One option value and where it was written.
@@ -116,11 +142,23 @@ impl PrinterConfig {
         Ok(cfg)
     }
 
-    fn parse_file(&mut self, text: &str, path: &Path, stack: &mut Vec<PathBuf>) -> Result<(), ConfigError> {
+    fn parse_file(
+        &mut self,
+        text: &str,
+        path: &Path,
+        stack: &mut Vec<PathBuf>,
+    ) -> Result<(), ConfigError> {
         let file = self.files.len();
         self.files.push(path.to_path_buf());
-        let syntax = |line: usize, message: String| ConfigError::Syntax { file: path.to_path_buf(), line, message };
-        let mut cur = Cursor { section: None, option: None };
+        let syntax = |line: usize, message: String| ConfigError::Syntax {
+            file: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut cur = Cursor {
+            section: None,
+            option: None,
+        };
         for (i, raw) in text.lines().enumerate() {
             let line_no = i + 1;
             let line = strip_comments(raw);
@@ -147,7 +185,10 @@ impl PrinterConfig {
             cur.option = None;
             if let Some(rest) = stripped.strip_prefix('[') {
                 let Some(end) = rest.rfind(']') else {
-                    return Err(syntax(line_no, format!("section header without `]`: {stripped}")));
+                    return Err(syntax(
+                        line_no,
+                        format!("section header without `]`: {stripped}"),
+                    ));
                 };
                 let name = &rest[..end];
                 if name.is_empty() {
@@ -162,16 +203,26 @@ impl PrinterConfig {
                 continue;
             }
             let Some(split) = stripped.find([':', '=']) else {
-                return Err(syntax(line_no, format!("expected `key: value`, found `{stripped}`")));
+                return Err(syntax(
+                    line_no,
+                    format!("expected `key: value`, found `{stripped}`"),
+                ));
             };
             let key = stripped[..split].trim().to_ascii_lowercase();
             if key.is_empty() {
                 return Err(syntax(line_no, "option without a name".into()));
             }
             let Some(s) = cur.section else {
-                return Err(syntax(line_no, format!("option `{key}` outside any section")));
+                return Err(syntax(
+                    line_no,
+                    format!("option `{key}` outside any section"),
+                ));
             };
-            let value = ConfigValue { value: stripped[split + 1..].trim().to_string(), file, line: line_no };
+            let value = ConfigValue {
+                value: stripped[split + 1..].trim().to_string(),
+                file,
+                line: line_no,
+            };
             let options = &mut self.sections[s].options;
             let o = match options.iter().position(|(k, _)| *k == key) {
                 Some(o) => {
@@ -188,12 +239,21 @@ impl PrinterConfig {
         Ok(())
     }
 
-    fn include(&mut self, pattern: &str, from: &Path, line: usize, stack: &mut Vec<PathBuf>) -> Result<(), ConfigError> {
+    fn include(
+        &mut self,
+        pattern: &str,
+        from: &Path,
+        line: usize,
+        stack: &mut Vec<PathBuf>,
+    ) -> Result<(), ConfigError> {
         let dir = from.parent().unwrap_or(Path::new("."));
         let full = dir.join(pattern);
         let has_magic = pattern.contains(['*', '?', '[']);
         let paths = if has_magic {
-            glob_file_names(&full).map_err(|source| ConfigError::Io { path: full.clone(), source })?
+            glob_file_names(&full).map_err(|source| ConfigError::Io {
+                path: full.clone(),
+                source,
+            })?
         } else if full.is_file() {
             vec![full.clone()]
         } else {
@@ -206,7 +266,11 @@ impl PrinterConfig {
         for p in paths {
             let canon = canonical(&p);
             if stack.contains(&canon) {
-                return Err(ConfigError::RecursiveInclude { file: from.to_path_buf(), line, included: p });
+                return Err(ConfigError::RecursiveInclude {
+                    file: from.to_path_buf(),
+                    line,
+                    included: p,
+                });
             }
             let text = read(&p)?;
             stack.push(canon);
@@ -220,7 +284,11 @@ impl PrinterConfig {
         if let Some(&i) = self.index.get(name) {
             return i;
         }
-        self.sections.push(Section { name: name.to_string(), file, options: Vec::new() });
+        self.sections.push(Section {
+            name: name.to_string(),
+            file,
+            options: Vec::new(),
+        });
         self.index.insert(name.to_string(), self.sections.len() - 1);
         self.sections.len() - 1
     }
@@ -252,7 +320,9 @@ impl PrinterConfig {
     fn get_value(&self, section: &str, key: &str) -> Result<&ConfigValue, ConfigError> {
         let s = self
             .section(section)
-            .ok_or_else(|| ConfigError::MissingSection { section: section.to_string() })?;
+            .ok_or_else(|| ConfigError::MissingSection {
+                section: section.to_string(),
+            })?;
         s.get(key).ok_or_else(|| ConfigError::MissingOption {
             file: self.files[s.file].clone(),
             section: section.to_string(),
@@ -260,7 +330,13 @@ impl PrinterConfig {
         })
     }
 
-    fn bad(&self, section: &str, key: &str, v: &ConfigValue, expected: &'static str) -> ConfigError {
+    fn bad(
+        &self,
+        section: &str,
+        key: &str,
+        v: &ConfigValue,
+        expected: &'static str,
+    ) -> ConfigError {
         ConfigError::BadValue {
             file: self.files[v.file].clone(),
             line: v.line,
@@ -298,7 +374,9 @@ impl PrinterConfig {
     /// `key` as a decimal integer.
     pub fn get_i64(&self, section: &str, key: &str) -> Result<i64, ConfigError> {
         let v = self.get_value(section, key)?;
-        v.value.parse::<i64>().map_err(|_| self.bad(section, key, v, "an integer"))
+        v.value
+            .parse::<i64>()
+            .map_err(|_| self.bad(section, key, v, "an integer"))
     }
 
     /// `key` as a boolean: `true/yes/on/1` or `false/no/off/0`, any case.
@@ -307,19 +385,28 @@ impl PrinterConfig {
         match v.value.to_ascii_lowercase().as_str() {
             "1" | "yes" | "true" | "on" => Ok(true),
             "0" | "no" | "false" | "off" => Ok(false),
-            _ => Err(self.bad(section, key, v, "a boolean (true/false, yes/no, on/off, 1/0)")),
+            _ => Err(self.bad(
+                section,
+                key,
+                v,
+                "a boolean (true/false, yes/no, on/off, 1/0)",
+            )),
         }
     }
 
     /// `key` as a pin description (`^!mcu:gpio12`).
     pub fn get_pin(&self, section: &str, key: &str) -> Result<PinDesc, ConfigError> {
         let v = self.get_value(section, key)?;
-        PinDesc::parse(&v.value).map_err(|_| self.bad(section, key, v, "a pin ([^|~][!][chip:]pin)"))
+        PinDesc::parse(&v.value)
+            .map_err(|_| self.bad(section, key, v, "a pin ([^|~][!][chip:]pin)"))
     }
 }
 
 fn read(path: &Path) -> Result<String, ConfigError> {
-    std::fs::read_to_string(path).map_err(|source| ConfigError::Io { path: path.to_path_buf(), source })
+    std::fs::read_to_string(path).map_err(|source| ConfigError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 fn canonical(path: &Path) -> PathBuf {
@@ -329,7 +416,9 @@ fn canonical(path: &Path) -> PathBuf {
 /// Splits off the SAVE_CONFIG block: lines after the marker, `#*#` prefix and one space
 /// removed.
 fn split_autosave(text: &str) -> (String, Option<String>) {
-    let Some(at) = text.find(SAVE_CONFIG_MARKER) else { return (text.to_string(), None) };
+    let Some(at) = text.find(SAVE_CONFIG_MARKER) else {
+        return (text.to_string(), None);
+    };
     let regular = text[..at].to_string();
     let mut auto = String::new();
     // Keep line numbers aligned with the file: the marker line and the regular part become
@@ -339,7 +428,9 @@ fn split_autosave(text: &str) -> (String, Option<String>) {
     }
     for line in text[at..].lines().skip(1) {
         let l = line.trim_start();
-        let l = l.strip_prefix("#*#").map_or("", |r| r.strip_prefix(' ').unwrap_or(r));
+        let l = l
+            .strip_prefix("#*#")
+            .map_or("", |r| r.strip_prefix(' ').unwrap_or(r));
         auto.push_str(l);
         auto.push('\n');
     }
@@ -385,7 +476,12 @@ fn wildcard_match(pattern: &[u8], name: &[u8]) -> bool {
         Some(b'*') => (0..=name.len()).any(|k| wildcard_match(&pattern[1..], &name[k..])),
         Some(b'?') => !name.is_empty() && wildcard_match(&pattern[1..], &name[1..]),
         Some(b'[') => {
-            let Some(close) = pattern.iter().skip(2).position(|&c| c == b']').map(|p| p + 2) else {
+            let Some(close) = pattern
+                .iter()
+                .skip(2)
+                .position(|&c| c == b']')
+                .map(|p| p + 2)
+            else {
                 return name.first() == Some(&b'[') && wildcard_match(&pattern[1..], &name[1..]);
             };
             let Some(&c) = name.first() else { return false };
@@ -426,12 +522,23 @@ mod tests {
              rotation_distance:40\n; full-line\n[gcode_macro G28]\ngcode:\n  G28.1\n\n  M400 ;x\n\
              [stepper_x]\nmicrosteps: 16\nstep_pin: gpio9\n",
         );
-        assert_eq!(c.get_str("stepper_x", "step_pin").unwrap(), "gpio9", "later value wins");
+        assert_eq!(
+            c.get_str("stepper_x", "step_pin").unwrap(),
+            "gpio9",
+            "later value wins"
+        );
         assert_eq!(c.get_str("stepper_x", "dir_pin").unwrap(), "!gpio1");
-        assert_eq!(c.get_str("stepper_x", "DIR_PIN").unwrap(), "!gpio1", "keys are case-insensitive");
+        assert_eq!(
+            c.get_str("stepper_x", "DIR_PIN").unwrap(),
+            "!gpio1",
+            "keys are case-insensitive"
+        );
         assert_eq!(c.get_f64("stepper_x", "rotation_distance").unwrap(), 40.0);
         assert_eq!(c.get_i64("stepper_x", "microsteps").unwrap(), 16);
-        assert_eq!(c.get_str("gcode_macro G28", "gcode").unwrap(), "\nG28.1\n\nM400");
+        assert_eq!(
+            c.get_str("gcode_macro G28", "gcode").unwrap(),
+            "\nG28.1\n\nM400"
+        );
         assert_eq!(c.sections().len(), 2, "duplicate section merged");
         assert!(c.get_pin("stepper_x", "dir_pin").unwrap().invert);
     }
@@ -439,23 +546,49 @@ mod tests {
     #[test]
     fn getter_errors_name_file_section_and_key() {
         let c = parse("[printer]\nmax_velocity: fast\nenabled: maybe\n");
-        let e = c.get_f64("printer", "max_velocity").unwrap_err().to_string();
-        assert!(e.contains("printer.cfg:2") && e.contains("[printer] max_velocity") && e.contains("fast"), "{e}");
+        let e = c
+            .get_f64("printer", "max_velocity")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("printer.cfg:2")
+                && e.contains("[printer] max_velocity")
+                && e.contains("fast"),
+            "{e}"
+        );
         let e = c.get_f64("printer", "max_accel").unwrap_err().to_string();
-        assert!(e.contains("printer.cfg") && e.contains("[printer]") && e.contains("max_accel"), "{e}");
-        assert!(matches!(c.get_f64("extruder", "x"), Err(ConfigError::MissingSection { .. })));
+        assert!(
+            e.contains("printer.cfg") && e.contains("[printer]") && e.contains("max_accel"),
+            "{e}"
+        );
+        assert!(matches!(
+            c.get_f64("extruder", "x"),
+            Err(ConfigError::MissingSection { .. })
+        ));
         assert!(c.get_bool("printer", "enabled").is_err());
-        assert_eq!(c.get_f64_or("printer", "max_accel", 3000.0).unwrap(), 3000.0);
+        assert_eq!(
+            c.get_f64_or("printer", "max_accel", 3000.0).unwrap(),
+            3000.0
+        );
         assert!(c.get_f64_or("printer", "max_velocity", 1.0).is_err());
     }
 
     #[test]
     fn syntax_errors_have_lines() {
         let bad = |t: &str| PrinterConfig::from_str_at(t, Path::new("p.cfg")).unwrap_err();
-        assert!(matches!(bad("key: 1\n"), ConfigError::Syntax { line: 1, .. }));
-        assert!(matches!(bad("[a]\nnot an option\n"), ConfigError::Syntax { line: 2, .. }));
+        assert!(matches!(
+            bad("key: 1\n"),
+            ConfigError::Syntax { line: 1, .. }
+        ));
+        assert!(matches!(
+            bad("[a]\nnot an option\n"),
+            ConfigError::Syntax { line: 2, .. }
+        ));
         assert!(matches!(bad("[a\n"), ConfigError::Syntax { line: 1, .. }));
-        assert!(matches!(bad("[a]\n: v\n"), ConfigError::Syntax { line: 2, .. }));
+        assert!(matches!(
+            bad("[a]\n: v\n"),
+            ConfigError::Syntax { line: 2, .. }
+        ));
     }
 
     #[test]

@@ -37,8 +37,16 @@ use crate::vlq;
 const QUEUE_STEP: (&str, &[&str]) = ("queue_step", &["oid", "interval", "count", "add"]);
 const SET_DIR: (&str, &[&str]) = ("set_next_step_dir", &["oid", "dir"]);
 const RESET_CLOCK: (&str, &[&str]) = ("reset_step_clock", &["oid", "clock"]);
-const CONFIG_STEPPER: (&str, &[&str]) =
-    ("config_stepper", &["oid", "step_pin", "dir_pin", "invert_step", "step_pulse_ticks"]);
+const CONFIG_STEPPER: (&str, &[&str]) = (
+    "config_stepper",
+    &[
+        "oid",
+        "step_pin",
+        "dir_pin",
+        "invert_step",
+        "step_pulse_ticks",
+    ],
+);
 const GET_POSITION: (&str, &[&str]) = ("stepper_get_position", &["oid"]);
 
 /// One configured stepper and its running state.
@@ -142,10 +150,18 @@ pub struct StepDecoder<'d, R> {
     stats: StepStats,
 }
 
-fn lookup(dict: &Dictionary, want: (&'static str, &'static [&'static str])) -> Result<Option<i32>, DictionaryError> {
-    let Some(f) = dict.format_by_name(want.0) else { return Ok(None) };
+fn lookup(
+    dict: &Dictionary,
+    want: (&'static str, &'static [&'static str]),
+) -> Result<Option<i32>, DictionaryError> {
+    let Some(f) = dict.format_by_name(want.0) else {
+        return Ok(None);
+    };
     let names: Vec<&str> = f.params.iter().map(|p| p.name.as_str()).collect();
-    let ints = f.params.iter().all(|p| p.kind != crate::format::ParamKind::Bytes);
+    let ints = f
+        .params
+        .iter()
+        .all(|p| p.kind != crate::format::ParamKind::Bytes);
     if names != want.1 || !ints {
         return Err(DictionaryError::UnexpectedFormat {
             name: want.0,
@@ -299,17 +315,34 @@ impl<'d, R: BufRead> StepDecoder<'d, R> {
     }
 
     #[inline]
-    fn stepper_mut(&mut self, oid: i64, name: &'static str) -> Result<&mut Stepper, DecodeErrorKind> {
+    fn stepper_mut(
+        &mut self,
+        oid: i64,
+        name: &'static str,
+    ) -> Result<&mut Stepper, DecodeErrorKind> {
         usize::try_from(oid)
             .ok()
             .and_then(|i| self.steppers.get_mut(i))
             .and_then(Option::as_mut)
-            .ok_or(DecodeErrorKind::UnconfiguredStepper { name, oid: oid as u32 })
+            .ok_or(DecodeErrorKind::UnconfiguredStepper {
+                name,
+                oid: oid as u32,
+            })
     }
 
     #[inline]
-    fn queue_step(&mut self, oid: u32, interval: u32, count: u32, add: i32) -> Result<StepRun, DecodeErrorKind> {
-        let range = |param, value: i64| DecodeErrorKind::ParamOutOfRange { name: QUEUE_STEP.0, param, value };
+    fn queue_step(
+        &mut self,
+        oid: u32,
+        interval: u32,
+        count: u32,
+        add: i32,
+    ) -> Result<StepRun, DecodeErrorKind> {
+        let range = |param, value: i64| DecodeErrorKind::ParamOutOfRange {
+            name: QUEUE_STEP.0,
+            param,
+            value,
+        };
         let count = u16::try_from(count)
             .ok()
             .filter(|&c| c > 0)
@@ -333,7 +366,14 @@ impl<'d, R: BufRead> StepDecoder<'d, R> {
             return Err(DecodeErrorKind::NegativeInterval { oid: st.oid, count });
         }
         let dir = st.dir_level != st.dir_invert;
-        let run = StepRun { oid: st.oid, start_clock: start, interval_ticks: interval, count, add_ticks: add, dir };
+        let run = StepRun {
+            oid: st.oid,
+            start_clock: start,
+            interval_ticks: interval,
+            count,
+            add_ticks: add,
+            dir,
+        };
         st.clock = run.last_clock();
         st.total_steps += u64::from(count);
         st.net_steps += if dir { n } else { -n };
@@ -391,7 +431,9 @@ mod tests {
         let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
         let bytes = s.finish();
         let d = StepDecoder::new(&bytes[..], &dict, StepperMap::default()).unwrap();
-        TimeOrderedSteps::new(d).map(|e| e.map(|e| (e.oid, e.clock, e.dir))).collect()
+        TimeOrderedSteps::new(d)
+            .map(|e| e.map(|e| (e.oid, e.clock, e.dir)))
+            .collect()
     }
 
     #[test]
@@ -407,9 +449,26 @@ mod tests {
         s.dir(0, 1).queue_step(0, (gap % WRAP) as i64, 1, 0);
         s.queue_step(0, 1000, 3, 10);
         let steps = decode(&s).unwrap();
-        let oid0: Vec<(u64, bool)> = steps.iter().filter(|e| e.0 == 0).map(|e| (e.1, e.2)).collect();
-        assert_eq!(oid0, [(gap, true), (gap + 1000, true), (gap + 2010, true), (gap + 3030, true)]);
-        assert!(steps.windows(2).all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)), "time order");
+        let oid0: Vec<(u64, bool)> = steps
+            .iter()
+            .filter(|e| e.0 == 0)
+            .map(|e| (e.1, e.2))
+            .collect();
+        assert_eq!(
+            oid0,
+            [
+                (gap, true),
+                (gap + 1000, true),
+                (gap + 2010, true),
+                (gap + 3030, true)
+            ]
+        );
+        assert!(
+            steps
+                .windows(2)
+                .all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)),
+            "time order"
+        );
         assert_eq!(steps.len(), 166 + 4);
     }
 
@@ -423,7 +482,11 @@ mod tests {
         let target: u64 = 5_500_000_000;
         s.reset(0, (target % WRAP) as i64).queue_step(0, 7, 1, 0);
         let steps = decode(&s).unwrap();
-        assert!(steps.contains(&(0, target + 7, false)), "{:?}", &steps[steps.len() - 3..]);
+        assert!(
+            steps.contains(&(0, target + 7, false)),
+            "{:?}",
+            &steps[steps.len() - 3..]
+        );
     }
 
     #[test]
@@ -431,28 +494,67 @@ mod tests {
         let kind = |s: &Stream| decode(s).unwrap_err().kind;
         let mut s = Stream::default();
         s.queue_step(4, 10, 1, 0);
-        assert!(matches!(kind(&s), DecodeErrorKind::UnconfiguredStepper { name: "queue_step", oid: 4 }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::UnconfiguredStepper {
+                name: "queue_step",
+                oid: 4
+            }
+        ));
         let mut s = Stream::default();
         s.config(0, 0).queue_step(0, 10, 0, 0);
-        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "count", value: 0, .. }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::ParamOutOfRange {
+                param: "count",
+                value: 0,
+                ..
+            }
+        ));
         let mut s = Stream::default();
         s.config(0, 0).queue_step(0, 10, 3, -20);
-        assert!(matches!(kind(&s), DecodeErrorKind::NegativeInterval { oid: 0, count: 3 }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::NegativeInterval { oid: 0, count: 3 }
+        ));
         let mut s = Stream::default();
         s.config(0, 0).queue_step(0, 10, 70_000, 0);
-        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "count", .. }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::ParamOutOfRange { param: "count", .. }
+        ));
         let mut s = Stream::default();
         s.config(300, 0);
-        assert!(matches!(kind(&s), DecodeErrorKind::ParamOutOfRange { param: "oid", value: 300, .. }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::ParamOutOfRange {
+                param: "oid",
+                value: 300,
+                ..
+            }
+        ));
         let mut s = Stream::default();
         s.dir(1, 1);
-        assert!(matches!(kind(&s), DecodeErrorKind::UnconfiguredStepper { name: "set_next_step_dir", .. }));
+        assert!(matches!(
+            kind(&s),
+            DecodeErrorKind::UnconfiguredStepper {
+                name: "set_next_step_dir",
+                ..
+            }
+        ));
     }
 
     #[test]
     fn repeated_config_keeps_the_stepper_state() {
         let mut s = Stream::default();
-        s.config(0, 0).dir(0, 1).queue_step(0, 100, 2, 0).config(0, 0).queue_step(0, 100, 1, 0);
-        assert_eq!(decode(&s).unwrap(), [(0, 100, true), (0, 200, true), (0, 300, true)]);
+        s.config(0, 0)
+            .dir(0, 1)
+            .queue_step(0, 100, 2, 0)
+            .config(0, 0)
+            .queue_step(0, 100, 1, 0);
+        assert_eq!(
+            decode(&s).unwrap(),
+            [(0, 100, true), (0, 200, true), (0, 300, true)]
+        );
     }
 }

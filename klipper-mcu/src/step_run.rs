@@ -68,7 +68,11 @@ impl StepRun {
         for _ in 0..self.count {
             clock += interval;
             interval += add;
-            f(StepEvent { oid: self.oid, clock: clock as u64, dir: self.dir });
+            f(StepEvent {
+                oid: self.oid,
+                clock: clock as u64,
+                dir: self.dir,
+            });
         }
     }
 }
@@ -108,11 +112,18 @@ impl Iterator for StepRunIter {
         self.remaining -= 1;
         self.clock = self.clock.wrapping_add_signed(self.interval);
         self.interval += self.add;
-        Some(StepEvent { oid: self.oid, clock: self.clock, dir: self.dir })
+        Some(StepEvent {
+            oid: self.oid,
+            clock: self.clock,
+            dir: self.dir,
+        })
     }
 
     fn size_hint(&self) -> (usize, Option<usize>) {
-        (usize::from(self.remaining), Some(usize::from(self.remaining)))
+        (
+            usize::from(self.remaining),
+            Some(usize::from(self.remaining)),
+        )
     }
 }
 
@@ -124,7 +135,14 @@ mod tests {
 
     #[test]
     fn closed_form_equals_the_mcu_loop() {
-        let run = StepRun { oid: 3, start_clock: 1000, interval_ticks: 500, count: 40, add_ticks: -7, dir: true };
+        let run = StepRun {
+            oid: 3,
+            start_clock: 1000,
+            interval_ticks: 500,
+            count: 40,
+            add_ticks: -7,
+            dir: true,
+        };
         let steps: Vec<u64> = run.steps().map(|s| s.clock).collect();
         assert_eq!(steps.len(), 40);
         assert_eq!(steps[0], run.first_clock());

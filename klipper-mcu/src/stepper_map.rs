@@ -37,7 +37,11 @@ pub enum StepperMapError {
     #[error("[{section}] step_pin `{pin}` is not in the data dictionary's pin enumeration")]
     UnknownPin { section: String, pin: String },
     #[error("[{first}] and [{second}] use the same step_pin `{pin}`")]
-    SharedPin { first: String, second: String, pin: String },
+    SharedPin {
+        first: String,
+        second: String,
+        pin: String,
+    },
 }
 
 /// Stepper names by step pin.
@@ -51,7 +55,10 @@ impl StepperMap {
     pub const UNNAMED_RANK: u32 = 1 << 16;
 
     /// The steppers of `cfg` on the main MCU, step pins resolved with `dict`.
-    pub fn from_config(cfg: &PrinterConfig, dict: &Dictionary) -> Result<StepperMap, StepperMapError> {
+    pub fn from_config(
+        cfg: &PrinterConfig,
+        dict: &Dictionary,
+    ) -> Result<StepperMap, StepperMapError> {
         let mut specs: Vec<StepperSpec> = Vec::new();
         for section in cfg.sections() {
             if section.get("step_pin").is_none() {
@@ -68,7 +75,10 @@ impl StepperMap {
             };
             let step_pin_value = dict
                 .enumeration_value("pin", &step_pin.pin)
-                .ok_or_else(|| StepperMapError::UnknownPin { section: sname.to_string(), pin: step_pin.pin.clone() })?;
+                .ok_or_else(|| StepperMapError::UnknownPin {
+                    section: sname.to_string(),
+                    pin: step_pin.pin.clone(),
+                })?;
             if let Some(other) = specs.iter().find(|s| s.step_pin_value == step_pin_value) {
                 return Err(StepperMapError::SharedPin {
                     first: other.section.clone(),
@@ -77,18 +87,32 @@ impl StepperMap {
                 });
             }
             let name = sname.split_whitespace().last().unwrap_or(sname).to_string();
-            specs.push(StepperSpec { name, section: sname.to_string(), step_pin, step_pin_value, dir_invert, rank: 0 });
+            specs.push(StepperSpec {
+                name,
+                section: sname.to_string(),
+                step_pin,
+                step_pin_value,
+                dir_invert,
+                rank: 0,
+            });
         }
         let mut order: Vec<(usize, &str, usize)> = specs
             .iter()
             .enumerate()
             .map(|(i, s)| {
-                let known = TRACE_ORDER.iter().position(|n| *n == s.name).unwrap_or(TRACE_ORDER.len());
+                let known = TRACE_ORDER
+                    .iter()
+                    .position(|n| *n == s.name)
+                    .unwrap_or(TRACE_ORDER.len());
                 (known, s.name.as_str(), i)
             })
             .collect();
         order.sort();
-        let ranks: Vec<(usize, u32)> = order.iter().enumerate().map(|(rank, e)| (e.2, rank as u32)).collect();
+        let ranks: Vec<(usize, u32)> = order
+            .iter()
+            .enumerate()
+            .map(|(rank, e)| (e.2, rank as u32))
+            .collect();
         for (i, rank) in ranks {
             specs[i].rank = rank;
         }
@@ -125,11 +149,26 @@ mod tests {
         )
         .unwrap();
         let m = StepperMap::from_config(&cfg, &dict).unwrap();
-        let got: Vec<(&str, i64, bool, u32)> =
-            m.specs().iter().map(|s| (s.name.as_str(), s.step_pin_value, s.dir_invert, s.rank)).collect();
-        assert_eq!(got, [("extruder", 9, true, 2), ("stepper_z", 6, false, 1), ("belt", 12, false, 3), ("stepper_x", 0, false, 0)]);
+        let got: Vec<(&str, i64, bool, u32)> = m
+            .specs()
+            .iter()
+            .map(|s| (s.name.as_str(), s.step_pin_value, s.dir_invert, s.rank))
+            .collect();
+        assert_eq!(
+            got,
+            [
+                ("extruder", 9, true, 2),
+                ("stepper_z", 6, false, 1),
+                ("belt", 12, false, 3),
+                ("stepper_x", 0, false, 0)
+            ]
+        );
         assert_eq!(m.by_step_pin(12).unwrap().section, "extruder_stepper belt");
-        let bad = PrinterConfig::from_str_at("[stepper_x]\nstep_pin: PA1\n", Path::new("p.cfg")).unwrap();
-        assert!(matches!(StepperMap::from_config(&bad, &dict), Err(StepperMapError::UnknownPin { .. })));
+        let bad =
+            PrinterConfig::from_str_at("[stepper_x]\nstep_pin: PA1\n", Path::new("p.cfg")).unwrap();
+        assert!(matches!(
+            StepperMap::from_config(&bad, &dict),
+            Err(StepperMapError::UnknownPin { .. })
+        ));
     }
 }

@@ -13,11 +13,13 @@ pub struct Stream {
 
 impl Stream {
     pub fn config(&mut self, oid: i64, step_pin: i64) -> &mut Self {
-        self.msgs.push(("config_stepper", vec![oid, step_pin, step_pin + 1, 0, 0]));
+        self.msgs
+            .push(("config_stepper", vec![oid, step_pin, step_pin + 1, 0, 0]));
         self
     }
     pub fn queue_step(&mut self, oid: i64, interval: i64, count: i64, add: i64) -> &mut Self {
-        self.msgs.push(("queue_step", vec![oid, interval, count, add]));
+        self.msgs
+            .push(("queue_step", vec![oid, interval, count, add]));
         self
     }
     pub fn dir(&mut self, oid: i64, dir: i64) -> &mut Self {

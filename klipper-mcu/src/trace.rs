@@ -33,7 +33,12 @@ impl<W: Write> TraceWriter<W> {
     pub fn new(mut out: W, clock_freq: u64) -> std::io::Result<Self> {
         assert!(clock_freq > 0, "clock frequency must be positive");
         out.write_all(b"stepper,time_s,dir\n")?;
-        Ok(TraceWriter { out, clock_freq, line: String::with_capacity(48), rows: 0 })
+        Ok(TraceWriter {
+            out,
+            clock_freq,
+            line: String::with_capacity(48),
+            rows: 0,
+        })
     }
 
     /// Writes one row.
@@ -60,8 +65,15 @@ impl<W: Write> TraceWriter<W> {
 
 /// Writes every step of `steps` (time-ordered) to `out` as a trace; unnamed steppers are
 /// written as `oid<N>`. Returns the number of rows.
-pub fn write_trace<R: BufRead, W: Write>(steps: &mut TimeOrderedSteps<'_, R>, out: W) -> Result<u64, TraceError> {
-    let freq = steps.decoder().dictionary().clock_freq_hz().ok_or(TraceError::NoClockFreq)?;
+pub fn write_trace<R: BufRead, W: Write>(
+    steps: &mut TimeOrderedSteps<'_, R>,
+    out: W,
+) -> Result<u64, TraceError> {
+    let freq = steps
+        .decoder()
+        .dictionary()
+        .clock_freq_hz()
+        .ok_or(TraceError::NoClockFreq)?;
     if freq <= 0.0 || freq.fract() != 0.0 || freq > u64::MAX as f64 {
         return Err(TraceError::NoClockFreq);
     }

@@ -154,7 +154,10 @@ mod tests {
         let mut pos = 0;
         assert_eq!(decode(&[0x81], &mut pos), None);
         assert_eq!(decode(&[], &mut pos), None);
-        assert_eq!(decode(&[0x81, 0x81, 0x81, 0x81, 0x81, 0x01], &mut pos), None);
+        assert_eq!(
+            decode(&[0x81, 0x81, 0x81, 0x81, 0x81, 0x01], &mut pos),
+            None
+        );
         assert_eq!(pos, 0, "position untouched on failure");
     }
 

@@ -8,8 +8,8 @@ use std::path::Path;
 use common::klipper_dir;
 use klipper_mcu::encode::MINIMAL_DICTIONARY_JSON;
 use klipper_mcu::{
-    BlockReader, DecodeError, DecodeErrorKind, Dictionary, DictionaryError, MessageReader, PrinterConfig, StepDecoder,
-    StepperMap, TimeOrderedSteps,
+    BlockReader, DecodeError, DecodeErrorKind, Dictionary, DictionaryError, MessageReader,
+    PrinterConfig, StepDecoder, StepperMap, TimeOrderedSteps,
 };
 
 const SERIAL: &str = "serial/extrude.p00125.serial";
@@ -33,7 +33,12 @@ fn fixture(dir: &Path) -> Fixture {
         blocks.push(r.offset());
     }
     blocks.push(bytes.len() as u64);
-    Fixture { dict, map, bytes, blocks }
+    Fixture {
+        dict,
+        map,
+        bytes,
+        blocks,
+    }
 }
 
 /// Decodes and merges everything; the error, or the number of steps.
@@ -69,12 +74,19 @@ impl Fixture {
 fn every_flipped_byte_is_an_error_at_its_block() {
     let Some(dir) = klipper_dir() else { return };
     let f = fixture(&dir);
-    assert_eq!(*f.blocks.last().unwrap(), f.bytes.len() as u64, "the stream is whole blocks");
+    assert_eq!(
+        *f.blocks.last().unwrap(),
+        f.bytes.len() as u64,
+        "the stream is whole blocks"
+    );
     let clean = run(&f.bytes, &f.dict, &f.map).unwrap();
     assert_eq!(clean, 117_126, "reference.json: extrude p00125 steps");
     assert_eq!(runs(&f.bytes, &f.dict, &f.map).unwrap(), clean);
     let mut kinds = std::collections::BTreeMap::<&str, u32>::new();
-    for (i, mask) in (0..f.bytes.len()).map(|i| (i, 0x01u8)).chain((0..f.bytes.len()).step_by(7).map(|i| (i, 0xFF))) {
+    for (i, mask) in (0..f.bytes.len())
+        .map(|i| (i, 0x01u8))
+        .chain((0..f.bytes.len()).step_by(7).map(|i| (i, 0xFF)))
+    {
         let mut b = f.bytes.clone();
         b[i] ^= mask;
         let e = runs(&b, &f.dict, &f.map).expect_err("a flipped byte is noticed");
@@ -89,7 +101,10 @@ fn every_flipped_byte_is_an_error_at_its_block() {
         };
         *kinds.entry(kind).or_default() += 1;
     }
-    assert!(kinds["crc"] > 0 && kinds["sync"] > 0 && kinds["sequence"] > 0, "{kinds:?}");
+    assert!(
+        kinds["crc"] > 0 && kinds["sync"] > 0 && kinds["sequence"] > 0,
+        "{kinds:?}"
+    );
     assert!(!kinds.contains_key("other"), "{kinds:?}");
 }
 
@@ -109,7 +124,10 @@ fn a_truncated_block_is_an_error_at_its_offset_and_a_cut_between_blocks_is_not()
                 "cut at {cut}: {e}"
             );
         }
-        assert!(run(&f.bytes[..start], &f.dict, &f.map).is_ok(), "cut at the block boundary {start}");
+        assert!(
+            run(&f.bytes[..start], &f.dict, &f.map).is_ok(),
+            "cut at the block boundary {start}"
+        );
     }
 }
 
@@ -121,14 +139,20 @@ fn a_small_hand_made_dictionary_fails_at_the_first_unknown_id() {
     // Find the first message the tiny dictionary lacks, with the real one.
     let mut reader = MessageReader::new(&f.bytes[..], &f.dict);
     let (want_offset, want_id) = loop {
-        let m = reader.next().unwrap().expect("some message is unknown to the tiny dictionary");
+        let m = reader
+            .next()
+            .unwrap()
+            .expect("some message is unknown to the tiny dictionary");
         if tiny.format_by_id(m.format.id).is_none() {
             break (m.block_offset, m.format.id);
         }
     };
     let e = run(&f.bytes, &tiny, &StepperMap::default()).unwrap_err();
     assert_eq!(e.offset, want_offset, "{e}");
-    assert!(matches!(e.kind, DecodeErrorKind::UnknownId { id } if id == want_id), "{e}");
+    assert!(
+        matches!(e.kind, DecodeErrorKind::UnknownId { id } if id == want_id),
+        "{e}"
+    );
 }
 
 /// The real dictionary with the ids of `queue_step` and `set_next_step_dir` swapped.
@@ -150,7 +174,10 @@ fn a_dictionary_with_swapped_ids_fails_at_the_first_block_it_misreads() {
     let f = fixture(&dir);
     let wrong = swapped_dictionary(&dir);
     // Messages parse identically up to the first block holding either of the two ids.
-    let (qs, sd) = (f.dict.format_by_name("queue_step").unwrap().id, f.dict.format_by_name("set_next_step_dir").unwrap().id);
+    let (qs, sd) = (
+        f.dict.format_by_name("queue_step").unwrap().id,
+        f.dict.format_by_name("set_next_step_dir").unwrap().id,
+    );
     let mut reader = MessageReader::new(&f.bytes[..], &f.dict);
     let first = loop {
         let m = reader.next().unwrap().unwrap();
@@ -161,7 +188,12 @@ fn a_dictionary_with_swapped_ids_fails_at_the_first_block_it_misreads() {
     let e = run(&f.bytes, &wrong, &f.map).unwrap_err();
     assert_eq!(e.offset, first, "{e}");
     assert!(
-        matches!(e.kind, DecodeErrorKind::Overrun { .. } | DecodeErrorKind::UnknownId { .. } | DecodeErrorKind::BadId { .. }),
+        matches!(
+            e.kind,
+            DecodeErrorKind::Overrun { .. }
+                | DecodeErrorKind::UnknownId { .. }
+                | DecodeErrorKind::BadId { .. }
+        ),
         "{e}"
     );
 }
@@ -171,11 +203,23 @@ fn a_dictionary_without_stepper_commands_is_refused_up_front() {
     let doc = serde_json::json!({"commands": {"queue_step oid=%c interval=%u count=%hu": 22}, "responses": {}});
     let d = Dictionary::from_json(&doc).unwrap();
     let e = StepDecoder::new(&[][..], &d, StepperMap::default()).unwrap_err();
-    assert!(matches!(e, DictionaryError::UnexpectedFormat { name: "queue_step", .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            DictionaryError::UnexpectedFormat {
+                name: "queue_step",
+                ..
+            }
+        ),
+        "{e}"
+    );
     let doc = serde_json::json!({"commands": {}, "responses": {}});
     let d = Dictionary::from_json(&doc).unwrap();
     let e = StepDecoder::new(&[][..], &d, StepperMap::default()).unwrap_err();
-    assert!(matches!(e, DictionaryError::MissingCommand("queue_step")), "{e}");
+    assert!(
+        matches!(e, DictionaryError::MissingCommand("queue_step")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -195,7 +239,10 @@ fn messages_print_as_parsedump_does() {
             config = Some(m.to_string());
         }
     }
-    assert_eq!(config.as_deref(), Some("config_stepper oid=2 step_pin=0 dir_pin=1 invert_step=0 step_pulse_ticks=100"));
+    assert_eq!(
+        config.as_deref(),
+        Some("config_stepper oid=2 step_pin=0 dir_pin=1 invert_step=0 step_pulse_ticks=100")
+    );
     let d = StepDecoder::new(&f.bytes[..], &f.dict, f.map.clone()).unwrap();
     let mut m = TimeOrderedSteps::new(d);
     for ev in m.by_ref() {

@@ -32,13 +32,21 @@ fn check_run(
     let mut compared = 0u64;
     let mut window: BTreeMap<String, (u64, i64)> = BTreeMap::new();
     loop {
-        let got = steps.next().map(|r| r.unwrap_or_else(|e| panic!("{serial}: {e}")));
+        let got = steps
+            .next()
+            .map(|r| r.unwrap_or_else(|e| panic!("{serial}: {e}")));
         let got = got.filter(|ev| cut.map_or(true, |c| ev.clock <= c));
         match got {
             Some(ev) => {
-                let name = steps.stepper_name(ev.oid).expect("named stepper").to_string();
+                let name = steps
+                    .stepper_name(ev.oid)
+                    .expect("named stepper")
+                    .to_string();
                 let want = rows.next().unwrap_or_else(|| {
-                    panic!("{serial}: step {compared} ({name} @ {}) beyond the trace", ev.clock)
+                    panic!(
+                        "{serial}: step {compared} ({name} @ {}) beyond the trace",
+                        ev.clock
+                    )
                 });
                 assert_eq!(
                     (name.as_str(), ev.clock, ev.dir),
@@ -71,8 +79,15 @@ fn check_run(
         totals.insert(name, (s.total_steps(), s.net_steps()));
     }
     if cut.is_none() {
-        let stepping: BTreeMap<_, _> = totals.iter().filter(|(_, t)| t.0 > 0).map(|(k, v)| (k.clone(), *v)).collect();
-        assert_eq!(window, stepping, "{serial}: merged steps vs the decoder's totals");
+        let stepping: BTreeMap<_, _> = totals
+            .iter()
+            .filter(|(_, t)| t.0 > 0)
+            .map(|(k, v)| (k.clone(), *v))
+            .collect();
+        assert_eq!(
+            window, stepping,
+            "{serial}: merged steps vs the decoder's totals"
+        );
     } else {
         totals.insert("#window".into(), (compared, 0));
         for (k, v) in window {
@@ -88,7 +103,13 @@ fn reference_steps(steps: &serde_json::Value) -> BTreeMap<String, (u64, i64)> {
         .expect("steps object")
         .iter()
         .map(|(k, v)| {
-            (k.clone(), (v["total"].as_u64().expect("total"), v["net"].as_i64().expect("net")))
+            (
+                k.clone(),
+                (
+                    v["total"].as_u64().expect("total"),
+                    v["net"].as_i64().expect("net"),
+                ),
+            )
         })
         .collect()
 }
@@ -108,7 +129,11 @@ fn every_synthetic_serial_matches_its_trace_and_totals() {
             let want = reference_steps(&run["steps"]);
             // reference.json lists steppers that did not step with 0 / 0.
             for (name, w) in &want {
-                assert_eq!(totals.get(name).copied().unwrap_or((0, 0)), *w, "{program} {cfg} {name}");
+                assert_eq!(
+                    totals.get(name).copied().unwrap_or((0, 0)),
+                    *w,
+                    "{program} {cfg} {name}"
+                );
             }
             runs += 1;
         }
@@ -133,7 +158,10 @@ fn prusaslicer_serial_matches_the_first_2000_moves_and_whole_run_totals() {
     for (name, w) in reference_steps(&first["steps"]) {
         assert_eq!(totals[&format!("#window {name}")], w, "window {name}");
     }
-    assert_eq!(totals["#window"].0, 1_322_617, "README: the window holds 1,322,617 rows");
+    assert_eq!(
+        totals["#window"].0, 1_322_617,
+        "README: the window holds 1,322,617 rows"
+    );
     for (name, w) in reference_steps(&run["steps"]) {
         assert_eq!(totals[&name], w, "whole run {name}");
     }

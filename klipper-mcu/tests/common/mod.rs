@@ -15,11 +15,17 @@ use flate2::read::GzDecoder;
 /// folder `../shared/klipper` next to the workspace is used if it exists; if not, `None` (the
 /// caller skips with a notice).
 pub fn klipper_dir() -> Option<PathBuf> {
-    let workspace = Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root");
+    let workspace = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("workspace root");
     match std::env::var_os("STEPFLEX_KLIPPER") {
         Some(v) => {
             let p = PathBuf::from(v);
-            let p = if p.is_absolute() { p } else { workspace.join(p) };
+            let p = if p.is_absolute() {
+                p
+            } else {
+                workspace.join(p)
+            };
             assert!(
                 p.join("reference.json").is_file(),
                 "STEPFLEX_KLIPPER is set to {} but it holds no reference.json",
@@ -68,7 +74,11 @@ impl TraceRows {
         let mut lines = BufReader::with_capacity(1 << 16, GzDecoder::new(f)).lines();
         let header = lines.next().expect("header").expect("readable");
         assert_eq!(header, "stepper,time_s,dir", "{}", path.display());
-        TraceRows { lines, clock_freq, line_no: 1 }
+        TraceRows {
+            lines,
+            clock_freq,
+            line_no: 1,
+        }
     }
 }
 
@@ -96,6 +106,10 @@ impl Iterator for TraceRows {
             "0" => false,
             other => panic!("dir {other:?}"),
         };
-        Some(TraceRow { stepper, clock, dir })
+        Some(TraceRow {
+            stepper,
+            clock,
+            dir,
+        })
     }
 }
