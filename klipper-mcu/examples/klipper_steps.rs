@@ -38,7 +38,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if rest.first().map(String::as_str) == Some("--time") {
         let bytes = std::fs::read(serial)?;
         let mb = bytes.len() as f64 / 1e6;
-        for depth in ["blocks", "runs", "steps", "merged"] {
+        for depth in ["blocks", "runs", "steps", "merged", "merged-fe"] {
             let mut best = f64::INFINITY;
             let cpu0 = cpu_ns();
             for _ in 0..20 {
@@ -58,6 +58,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         }
                     }
                     "steps" => d.for_each_step(|e| sum = sum.wrapping_add(e.clock))?,
+                    "merged-fe" => TimeOrderedSteps::new(d)
+                        .try_for_each_step(|e| sum = sum.wrapping_add(e.clock))?,
                     _ => {
                         for e in TimeOrderedSteps::new(d) {
                             sum = sum.wrapping_add(e?.clock);

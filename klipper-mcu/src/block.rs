@@ -8,7 +8,7 @@
 //! ```
 //!
 //! `len` counts the whole block; `seq` is `0x10 | (sequence & 0x0F)`; the CRC
-//! ([`crc16_ccitt`](crate::crc::crc16_ccitt)) covers `len`, `seq` and the payload. The reader
+//! ([`crc16_ccitt`]) covers `len`, `seq` and the payload. The reader
 //! checks length, sequence bits, sync byte and CRC, in the order `msgproto.check_packet`
 //! does, and copies each block into a fixed 64-byte buffer, so memory stays constant for a
 //! stream of any size. A lone 0x7E where a block should start is a sync byte the host may send

@@ -200,6 +200,67 @@ impl<'d, R: BufRead> TimeOrderedSteps<'d, R> {
     }
 }
 
+impl<R: BufRead> TimeOrderedSteps<'_, R> {
+    /// Sets up the next burst, reading more of the stream as needed; `Ok(false)` when every
+    /// step has been emitted.
+    fn select(&mut self) -> Result<bool, DecodeError> {
+        loop {
+            if self.done {
+                return Ok(false);
+            }
+            // Earliest and second-earliest key, branch-free selects.
+            let (mut best, mut best_lane, mut second) = (u64::MAX, 0, u64::MAX);
+            for (i, &k) in self.keys.iter().enumerate() {
+                let lt = k < best;
+                second = if lt { best } else { second.min(k) };
+                best_lane = if lt { i } else { best_lane };
+                best = if lt { k } else { best };
+            }
+            if best < self.threshold_key {
+                self.burst = Some((best_lane, second.min(self.threshold_key)));
+                return Ok(true);
+            } else if self.eof {
+                self.done = true;
+                return Ok(false);
+            } else if let Err(e) = self.pull() {
+                self.done = true;
+                self.eof = true;
+                self.lanes.clear();
+                self.keys.clear();
+                return Err(e);
+            }
+        }
+    }
+
+    /// Calls `f` for every remaining step in time order: the same sequence as the iterator,
+    /// with each burst of one stepper emitted in a tight loop (faster than `next`).
+    pub fn try_for_each_step(&mut self, mut f: impl FnMut(StepEvent)) -> Result<(), DecodeError> {
+        loop {
+            if let Some((b, limit)) = self.burst.take() {
+                let l = &mut self.lanes[b];
+                let mut key = self.keys[b];
+                let mut last = self.last_key;
+                while key < limit {
+                    let Some(ev) = l.cursor.next() else { break };
+                    f(ev);
+                    last = key;
+                    key = if l.cursor.remaining() == 0 {
+                        self.stats.buffered_runs -= 1;
+                        l.refill()
+                    } else {
+                        (l.cursor.peek_clock().unwrap_or(0) << KEY_SHIFT) | l.rank16
+                    };
+                }
+                self.keys[b] = key;
+                self.last_key = last;
+            }
+            if !self.select()? {
+                return Ok(());
+            }
+        }
+    }
+}
+
 impl<R: BufRead> Iterator for TimeOrderedSteps<'_, R> {
     type Item = Result<StepEvent, DecodeError>;
 
@@ -222,28 +283,10 @@ impl<R: BufRead> Iterator for TimeOrderedSteps<'_, R> {
                 }
                 self.burst = None;
             }
-            if self.done {
-                return None;
-            }
-            // Earliest and second-earliest key, branch-free selects.
-            let (mut best, mut best_lane, mut second) = (u64::MAX, 0, u64::MAX);
-            for (i, &k) in self.keys.iter().enumerate() {
-                let lt = k < best;
-                second = if lt { best } else { second.min(k) };
-                best_lane = if lt { i } else { best_lane };
-                best = if lt { k } else { best };
-            }
-            if best < self.threshold_key {
-                self.burst = Some((best_lane, second.min(self.threshold_key)));
-            } else if self.eof {
-                self.done = true;
-                return None;
-            } else if let Err(e) = self.pull() {
-                self.done = true;
-                self.eof = true;
-                self.lanes.clear();
-                self.keys.clear();
-                return Some(Err(e));
+            match self.select() {
+                Ok(true) => {}
+                Ok(false) => return None,
+                Err(e) => return Some(Err(e)),
             }
         }
     }
@@ -277,6 +320,24 @@ mod tests {
         want.extend([(1, 50), (1, 500), (1, 800)]);
         want.sort_by_key(|&(oid, c)| (c, oid));
         assert_eq!(got, want);
+    }
+
+    #[test]
+    fn for_each_gives_the_iterator_sequence() {
+        let mut s = Stream::default();
+        s.config(0, 0).config(1, 3).config(2, 6);
+        for k in 0..50 {
+            s.queue_step(k % 3, 37 + 13 * k, 1 + k % 7, k % 5 - 2);
+        }
+        let bytes = s.finish();
+        let dict = Dictionary::from_bytes(TINY_DICT.as_bytes()).unwrap();
+        let d = StepDecoder::new(&bytes[..], &dict, StepperMap::default()).unwrap();
+        let mut got = Vec::new();
+        TimeOrderedSteps::new(d)
+            .try_for_each_step(|e| got.push((e.oid, e.clock)))
+            .unwrap();
+        assert_eq!(got, merged(&bytes));
+        assert!(got.windows(2).all(|w| (w[0].1, w[0].0) < (w[1].1, w[1].0)));
     }
 
     #[test]

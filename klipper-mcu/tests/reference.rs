@@ -166,3 +166,32 @@ fn prusaslicer_serial_matches_the_first_2000_moves_and_whole_run_totals() {
         assert_eq!(totals[&name], w, "whole run {name}");
     }
 }
+
+#[test]
+fn the_for_each_merge_gives_the_iterator_sequence_on_a_real_serial() {
+    let Some(dir) = klipper_dir() else { return };
+    let dict = Dictionary::from_path(dir.join("klipper.dict")).unwrap();
+    let cfg = PrinterConfig::from_path(dir.join("cfg/printer-corexy-p00125.cfg")).unwrap();
+    let map = StepperMap::from_config(&cfg, &dict).unwrap();
+    let bytes = std::fs::read(dir.join("serial/corners.corexy-p00125.serial")).unwrap();
+    let fold = |h: u64, e: klipper_mcu::StepEvent| {
+        (h ^ (e.clock << 9 | u64::from(e.oid) << 1 | u64::from(e.dir)))
+            .wrapping_mul(0x100_0000_01B3)
+    };
+    let d = StepDecoder::new(&bytes[..], &dict, map.clone()).unwrap();
+    let (mut h_iter, mut n_iter) = (0xCBF2_9CE4_8422_2325u64, 0u64);
+    for e in TimeOrderedSteps::new(d) {
+        h_iter = fold(h_iter, e.unwrap());
+        n_iter += 1;
+    }
+    let d = StepDecoder::new(&bytes[..], &dict, map).unwrap();
+    let (mut h_fe, mut n_fe) = (0xCBF2_9CE4_8422_2325u64, 0u64);
+    TimeOrderedSteps::new(d)
+        .try_for_each_step(|e| {
+            h_fe = fold(h_fe, e);
+            n_fe += 1;
+        })
+        .unwrap();
+    assert_eq!((n_fe, h_fe), (n_iter, h_iter));
+    assert_eq!(n_iter, 438_472, "README: corners corexy-p00125 trace rows");
+}
