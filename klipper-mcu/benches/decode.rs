@@ -1,8 +1,9 @@
 //! Throughput of decoding Klipper's serial stream, in MB/s of stream: framing + messages +
 //! step reconstruction, on the PrusaSlicer reference serial (2.1 MB, 5.1 M steps).
 //!
-//! Three depths: `runs` (every `queue_step` as a `StepRun` with 64-bit clocks), `steps`
-//! (every step expanded, per stepper), `merged` (every step in global time order). The
+//! Depths: `runs` (every `queue_step` as a `StepRun` with 64-bit clocks), `steps` (every step
+//! expanded, per stepper), `merged` (every step in global time order, the iterator) and
+//! `merged_for_each` (the same through `try_for_each_step`). The
 //! serial is read from `$STEPFLEX_KLIPPER/serial/…` (default `../shared/klipper`), into
 //! memory once, so the figures exclude disk I/O.
 
@@ -60,6 +61,16 @@ fn bench(c: &mut Criterion) {
             for e in TimeOrderedSteps::new(d) {
                 sum = sum.wrapping_add(e.unwrap().clock);
             }
+            sum
+        })
+    });
+    g.bench_function("merged_for_each", |b| {
+        b.iter(|| {
+            let d = StepDecoder::new(&serial[..], &dict, map.clone()).unwrap();
+            let mut sum = 0u64;
+            TimeOrderedSteps::new(d)
+                .try_for_each_step(|e| sum = sum.wrapping_add(e.clock))
+                .unwrap();
             sum
         })
     });

@@ -195,3 +195,28 @@ fn the_for_each_merge_gives_the_iterator_sequence_on_a_real_serial() {
     assert_eq!((n_fe, h_fe), (n_iter, h_iter));
     assert_eq!(n_iter, 438_472, "README: corners corexy-p00125 trace rows");
 }
+
+#[test]
+fn write_trace_reproduces_the_reference_csv_byte_for_byte() {
+    use std::io::Read;
+    let Some(dir) = klipper_dir() else { return };
+    let dict = Dictionary::from_path(dir.join("klipper.dict")).unwrap();
+    let cfg = PrinterConfig::from_path(dir.join("cfg/printer-p00125-shaper.cfg")).unwrap();
+    let map = StepperMap::from_config(&cfg, &dict).unwrap();
+    let file = File::open(dir.join("serial/extrude.p00125-shaper.serial")).unwrap();
+    let mut steps =
+        TimeOrderedSteps::new(StepDecoder::new(BufReader::new(file), &dict, map).unwrap());
+    let mut ours = Vec::new();
+    let rows = klipper_mcu::write_trace(&mut steps, &mut ours).unwrap();
+    let mut theirs = Vec::new();
+    flate2::read::GzDecoder::new(
+        File::open(dir.join("traces/extrude.p00125-shaper.csv.gz")).unwrap(),
+    )
+    .read_to_end(&mut theirs)
+    .unwrap();
+    assert_eq!(
+        rows + 1,
+        theirs.iter().filter(|&&b| b == b'\n').count() as u64
+    );
+    assert!(ours == theirs, "trace CSV differs from the reference");
+}
