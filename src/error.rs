@@ -62,6 +62,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A Klipper input (serial stream, data dictionary, printer.cfg) is corrupt or does not fit;
+    /// a corrupt block names its byte offset.
+    #[error("{}: {message}", path.display())]
+    KlipperInput { path: PathBuf, message: String },
     /// Reading or writing a file failed.
     #[error("{action} {}: {source}", path.display())]
     Io {
@@ -135,7 +139,8 @@ impl Error {
             | Error::Profile(_)
             | Error::InvalidSetting { .. }
             | Error::LimitExceeded(_)
-            | Error::Input { .. } => true,
+            | Error::Input { .. }
+            | Error::KlipperInput { .. } => true,
             _ => false,
         }
     }

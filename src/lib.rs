@@ -26,6 +26,7 @@
 pub mod cosim;
 mod error;
 pub mod firmware_run;
+pub mod klipper_stream;
 pub mod machine;
 pub mod output_dir;
 pub mod simulation;
