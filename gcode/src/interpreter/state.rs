@@ -1,0 +1,77 @@
+//! The modal state carried from line to line, and the slicer annotations in force.
+
+use crate::annotation::{parse_annotation, Annotation};
+use crate::command::{Feature, Position};
+use crate::options::EMode;
+
+use super::{Interpreter, MM_PER_INCH};
+
+/// Evidence for the E-mode warning on files that never state M82/M83.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct EModeEvidence {
+    /// Extruding-or-retracting XY moves seen under assumed absolute E.
+    pub(super) xy_e_moves: u32,
+    /// Of those, moves whose E went backwards (a relative file read as absolute does this on
+    /// about every other move; a real absolute file only on wipes).
+    pub(super) backward_moves: u32,
+    /// Moves under assumed relative E whose E step is far too big for their length.
+    pub(super) huge_steps: u32,
+    pub(super) warned: bool,
+}
+
+/// The modal state carried from line to line (`Copy`: each line works on a copy, which is
+/// kept only when the line has no error).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct State {
+    pub(super) position: Position,
+    pub(super) inches: bool,
+    pub(super) relative_xyz: bool,
+    /// M82/M83 as stated by the file, `None` until then.
+    pub(super) e_mode: Option<EMode>,
+    pub(super) feed_mm_s: Option<f64>,
+    /// Motion mode for lines of bare axis words: 0, 1, 2 or 3.
+    pub(super) motion: Option<u8>,
+    pub(super) tool: u32,
+    /// Units of the moves made so far, `None` before the first move.
+    pub(super) moves_in_inches: Option<bool>,
+    pub(super) evidence: EModeEvidence,
+}
+
+/// Slicer annotations in force, kept apart from [`State`] because they change only on
+/// comment lines (and so need no copy per line).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Tags {
+    pub(super) feature: Feature,
+    pub(super) layer: u32,
+    pub(super) layer_marker_seen: bool,
+}
+
+impl Tags {
+    /// Applies a slicer annotation found in a `;` comment.
+    pub(super) fn apply(&mut self, comment: &[u8]) {
+        match parse_annotation(comment) {
+            Some(Annotation::Feature(name)) => {
+                self.feature = Feature::from_bytes_lossy(name);
+            }
+            Some(Annotation::LayerChange) => {
+                self.layer = self.layer.saturating_add(1);
+                self.layer_marker_seen = true;
+            }
+            Some(Annotation::LayerHeight) if !self.layer_marker_seen => {
+                self.layer = self.layer.saturating_add(1);
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Interpreter {
+    /// Mm per program unit.
+    pub(super) fn unit(st: &State) -> f64 {
+        if st.inches {
+            MM_PER_INCH
+        } else {
+            1.0
+        }
+    }
+}
