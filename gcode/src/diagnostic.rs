@@ -39,6 +39,16 @@ pub enum ErrorCode {
     TooManyCommands = 14,
     /// Reading the input failed (I/O error; the reader keeps the `std::io::Error`).
     Io = 15,
+    /// Strict mode: a word letter given twice in one command (`G1 X10 X20`); the column is the
+    /// second word's. Lenient mode warns ([`WarningCode::RepeatedWord`]) and the last wins.
+    RepeatedWord = 16,
+    /// Strict mode: words after the `*NN` checksum (`N1 G1 X1*48 Y9`); the column is the first
+    /// byte after it. Lenient mode warns ([`WarningCode::TextAfterChecksum`]) and ignores them.
+    TextAfterChecksum = 17,
+    /// Strict mode: a number followed at once by `e`/`E` and digits (`X1e5`): G-code has no
+    /// exponents, and firmware disagree (Marlin's `strtod` reads 100000, Klipper X1 E5). The
+    /// column is the `e`'s. Lenient mode warns ([`WarningCode::SuspiciousExponent`]).
+    SuspiciousExponent = 18,
 }
 
 impl ErrorCode {
@@ -65,6 +75,9 @@ impl ErrorCode {
             ErrorCode::TooManyWords => "too_many_words",
             ErrorCode::TooManyCommands => "too_many_commands",
             ErrorCode::Io => "io",
+            ErrorCode::RepeatedWord => "repeated_word",
+            ErrorCode::TextAfterChecksum => "text_after_checksum",
+            ErrorCode::SuspiciousExponent => "suspicious_exponent",
         }
     }
 }
@@ -84,6 +97,9 @@ pub struct Error {
     pub value: Option<f64>,
     /// The limit or expected value it was compared with (tolerance, computed checksum...).
     pub limit: Option<f64>,
+    /// The parameter concerned when it is not a one-letter word (a Klipper extended
+    /// command's `ACCEL`).
+    pub parameter: Option<&'static str>,
 }
 
 impl Error {
@@ -96,7 +112,13 @@ impl Error {
             letter: None,
             value: None,
             limit: None,
+            parameter: None,
         }
+    }
+
+    pub(crate) fn parameter(mut self, name: &'static str) -> Self {
+        self.parameter = Some(name);
+        self
     }
 
     pub(crate) fn letter(mut self, letter: u8) -> Self {
@@ -112,6 +134,36 @@ impl Error {
     pub(crate) fn limit(mut self, limit: f64) -> Self {
         self.limit = Some(limit);
         self
+    }
+}
+
+/// A number in a message, compact: the shortest form that reads back to the same `f64`
+/// (`0.1`, `12345678901`), in e-notation beyond 10^16 or below 10^-5 (`1e300`, `1.5e-7`),
+/// so that no message carries hundreds of digits.
+pub(crate) struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v.is_finite() && a != 0.0 && !(1e-5..1e16).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
+/// A length in a message: four decimals, or [`Num`]'s e-notation for huge values.
+struct Mm(f64);
+
+impl fmt::Display for Mm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.abs() < 1e9 {
+            write!(f, "{:.4}", self.0)
+        } else {
+            Num(self.0).fmt(f)
+        }
     }
 }
 
@@ -132,25 +184,56 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "line {}, column {}: ", self.line, self.column)?;
         let letter = Byte(self.letter.unwrap_or(b'?'));
-        let value = self.value.unwrap_or(f64::NAN);
-        let limit = self.limit.unwrap_or(f64::NAN);
+        let value = Num(self.value.unwrap_or(f64::NAN));
+        let limit = Num(self.limit.unwrap_or(f64::NAN));
+        let (value_mm, limit_mm) = (
+            Mm(self.value.unwrap_or(f64::NAN)),
+            Mm(self.limit.unwrap_or(f64::NAN)),
+        );
+        // The word as written: `X`, or an extended command's parameter `ACCEL=`.
+        let word: &dyn fmt::Display = match self.parameter {
+            Some(ref name) => name,
+            None => &letter,
+        };
+        let name = match self.parameter {
+            Some(name) => name,
+            None => "",
+        };
         match self.code {
-            ErrorCode::BadNumber => write!(f, "word {letter} needs a number here"),
+            ErrorCode::BadNumber => match self.value {
+                Some(v) if v.is_nan() => {
+                    write!(f, "word {word}: 'nan' is not a number")
+                }
+                Some(v) if v.is_infinite() => {
+                    write!(f, "word {word}: 'inf' is not a number")
+                }
+                _ if self.parameter.is_some() => {
+                    write!(f, "parameter {name} needs a number here")
+                }
+                _ => write!(f, "word {word} needs a number here"),
+            },
             ErrorCode::UnknownWordLetter => {
                 write!(f, "{letter} is not a G-code word letter")
             }
             ErrorCode::ArcRadiusMismatch => write!(
                 f,
-                "arc radius differs by {value:.4} mm between start and end (tolerance {limit:.4} mm)"
+                "arc radius differs by {value_mm} mm between start and end (tolerance {limit_mm} mm)"
             ),
             ErrorCode::ArcNoCenter => write!(f, "arc has no centre: give I/J or R"),
             ErrorCode::ArcEndTooFar => write!(
                 f,
-                "R arc end is {value:.4} mm from the start, farther than the diameter {limit:.4} mm"
+                "R arc end is {value_mm} mm from the start, farther than the diameter {limit_mm} mm"
             ),
-            ErrorCode::ArcDegenerate => {
-                write!(f, "R arc ends where it starts: a full circle needs I/J")
-            }
+            ErrorCode::ArcDegenerate => match self.letter {
+                Some(b'I' | b'J') => write!(
+                    f,
+                    "arc centre (I, J) is on the start point: an arc of zero radius"
+                ),
+                Some(b'R') if self.value == Some(0.0) => {
+                    write!(f, "R0 arc: zero radius (give R or I/J)")
+                }
+                _ => write!(f, "R arc ends where it starts: a full circle needs I/J"),
+            },
             ErrorCode::FeedMissing => {
                 write!(f, "move before any feed rate was set (add an F word)")
             }
@@ -158,17 +241,31 @@ impl fmt::Display for Error {
                 f,
                 "units switched (G20/G21) after moves in the other unit; inch and mm mixed"
             ),
-            ErrorCode::NumberOutOfRange => match self.limit {
-                Some(_) => write!(f, "{letter}{value} is out of range (limit {limit})"),
-                None => write!(f, "{letter}{value} is out of range"),
-            },
+            ErrorCode::NumberOutOfRange => {
+                let sep = if self.parameter.is_some() { "=" } else { "" };
+                let word: &dyn fmt::Display = match self.parameter {
+                    Some(ref name) => name,
+                    None => &Letter(self.letter.unwrap_or(b'?')),
+                };
+                match self.limit {
+                    Some(_) => write!(f, "{word}{sep}{value} is out of range (limit {limit})"),
+                    None => write!(f, "{word}{sep}{value} is out of range"),
+                }
+            }
             ErrorCode::LineTooLong => {
                 write!(f, "line longer than {limit} bytes")
             }
-            ErrorCode::ChecksumMismatch => write!(
-                f,
-                "checksum *{value} does not match the line (XOR of the bytes before '*' is {limit})"
-            ),
+            ErrorCode::ChecksumMismatch => match self.value {
+                Some(v) if v > 255.0 => write!(
+                    f,
+                    "checksum *{value} is too large: a checksum is 0 to 255 (the XOR of the \
+                     bytes before '*' is {limit})"
+                ),
+                _ => write!(
+                    f,
+                    "checksum *{value} does not match the line (XOR of the bytes before '*' is {limit})"
+                ),
+            },
             ErrorCode::UnsupportedPlane => write!(
                 f,
                 "G18/G19 (XZ/YZ arc plane) is not supported; only G17 (XY) arcs are"
@@ -178,6 +275,33 @@ impl fmt::Display for Error {
                 write!(f, "too many commands on one line (at most {limit})")
             }
             ErrorCode::Io => write!(f, "input could not be read"),
+            ErrorCode::RepeatedWord => write!(
+                f,
+                "word {letter} given twice in one command (strict mode; lenient mode takes the \
+                 last)"
+            ),
+            ErrorCode::TextAfterChecksum => write!(
+                f,
+                "text after the '*' checksum (strict mode; lenient mode ignores it)"
+            ),
+            ErrorCode::SuspiciousExponent => write!(
+                f,
+                "number followed by {letter} and digits looks like an exponent; G-code has \
+                 none (write the E word after a space)"
+            ),
+        }
+    }
+}
+
+/// A word letter in a value (`X1e300`): the letter alone, or `0x..` for a non-printable byte.
+struct Letter(u8);
+
+impl fmt::Display for Letter {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.0.is_ascii_graphic() {
+            write!(f, "{}", self.0 as char)
+        } else {
+            write!(f, "byte 0x{:02X} ", self.0)
         }
     }
 }
@@ -200,6 +324,23 @@ pub enum WarningCode {
     /// Lenient mode: an R arc whose end is farther than 2|R| was taken as a half circle on its
     /// chord, as Marlin does (strict mode reports [`ErrorCode::ArcEndTooFar`]).
     ArcEndTooFar = 5,
+    /// Lenient mode: a word letter given twice in one command; the last value is taken (as
+    /// Klipper's parser does). Strict mode reports [`ErrorCode::RepeatedWord`].
+    RepeatedWord = 6,
+    /// Lenient mode: text after the `*` checksum was ignored (strict mode:
+    /// [`ErrorCode::TextAfterChecksum`]).
+    TextAfterChecksum = 7,
+    /// Lenient mode: `X1e5` was read as `X1 E5` (Klipper's reading; strict mode:
+    /// [`ErrorCode::SuspiciousExponent`]).
+    SuspiciousExponent = 8,
+    /// Strict mode: a `( )` comment holding parentheses (Skeinforge's `(... Space_(mm): 2.0)`),
+    /// read as one comment by nesting depth; RS274 has no nested comments.
+    NestedComment = 9,
+    /// Lenient mode: an I/J arc whose radius differs at its ends beyond the tolerance was kept
+    /// as Marlin draws it (centre from I/J, start radius, end point as given); strict mode and
+    /// [`Options::arc_radius_mismatch_error`](crate::Options) report
+    /// [`ErrorCode::ArcRadiusMismatch`].
+    ArcRadiusMismatch = 10,
 }
 
 impl WarningCode {
@@ -216,6 +357,11 @@ impl WarningCode {
             WarningCode::WordsWithoutCommand => "words_without_command",
             WarningCode::UnclosedComment => "unclosed_comment",
             WarningCode::ArcEndTooFar => "arc_end_too_far",
+            WarningCode::RepeatedWord => "repeated_word",
+            WarningCode::TextAfterChecksum => "text_after_checksum",
+            WarningCode::SuspiciousExponent => "suspicious_exponent",
+            WarningCode::NestedComment => "nested_comment",
+            WarningCode::ArcRadiusMismatch => "arc_radius_mismatch",
         }
     }
 }
@@ -293,10 +439,35 @@ impl fmt::Display for Warning {
             }
             WarningCode::ArcEndTooFar => write!(
                 f,
-                "R arc end is {:.4} mm from the start, farther than the diameter {:.4} mm; \
+                "R arc end is {} mm from the start, farther than the diameter {} mm; \
                  taken as a half circle on the chord (as Marlin does)",
-                self.value.unwrap_or(f64::NAN),
-                self.limit.unwrap_or(f64::NAN)
+                Mm(self.value.unwrap_or(f64::NAN)),
+                Mm(self.limit.unwrap_or(f64::NAN))
+            ),
+            WarningCode::RepeatedWord => write!(
+                f,
+                "word {} given twice in one command; the last value was taken",
+                Byte(self.letter.unwrap_or(b'?'))
+            ),
+            WarningCode::TextAfterChecksum => {
+                write!(f, "text after the '*' checksum was ignored")
+            }
+            WarningCode::SuspiciousExponent => write!(
+                f,
+                "number followed by {} and digits looks like an exponent; read as an E word \
+                 (G-code has no exponents)",
+                Byte(self.letter.unwrap_or(b'e'))
+            ),
+            WarningCode::NestedComment => write!(
+                f,
+                "'(' comment holds parentheses; read to its matching ')' as one comment"
+            ),
+            WarningCode::ArcRadiusMismatch => write!(
+                f,
+                "arc radius differs by {} mm between start and end (tolerance {} mm); kept as \
+                 Marlin draws it: centre from I/J, start radius, the given end point",
+                Mm(self.value.unwrap_or(f64::NAN)),
+                Mm(self.limit.unwrap_or(f64::NAN))
             ),
         }
     }

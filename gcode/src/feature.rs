@@ -66,6 +66,9 @@ impl Feature {
         feature
     }
 
+    pub fn display_escaped(&self) -> &str {
+        self.as_str()
+    }
     /// The name's bytes.
     pub fn as_bytes(&self) -> &[u8] {
         &self.bytes[..usize::from(self.len)]

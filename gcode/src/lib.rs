@@ -36,9 +36,13 @@ pub use command::*;
 pub use diagnostic::{Error, ErrorCode, Warning, WarningCode};
 pub use interpreter::{Interpreter, LineOutput, MAX_COMMANDS_PER_LINE};
 pub use number::parse_decimal;
-pub use options::{EMode, Options, Strictness};
+pub use options::{ArcToleranceRule, EMode, Options, Strictness};
 #[cfg(feature = "std")]
 pub use reader::{CodeCounts, CommandReader, Diagnostics};
 #[cfg(feature = "std")]
-pub use summary::Summary;
+pub use summary::{Summary, MAX_NAMES};
+#[cfg(feature = "std")]
+pub fn display_escaped(name: &str) -> &str {
+    name
+}
 pub use tokenizer::{tokenize, Tokens, Word, Words};

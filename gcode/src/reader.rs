@@ -164,6 +164,9 @@ impl CodeCounts {
         map
     }
 
+    pub fn extended_beyond_cap(&self) -> crate::summary::Beyond {
+        Default::default()
+    }
     /// Total number of command codes.
     pub fn total(&self) -> u64 {
         self.fast.iter().sum::<u64>() + self.other.values().sum::<u64>()
@@ -218,6 +221,9 @@ impl<R: BufRead> CommandReader<R> {
         &self.codes
     }
 
+    pub fn looks_like_gcode(&self) -> bool {
+        true
+    }
     /// Lines read so far.
     pub fn lines(&self) -> u32 {
         self.lines

@@ -9,6 +9,12 @@ use std::collections::BTreeMap;
 
 use crate::command::{Command, CommandKind, Geometry, Move, MoveKind, Position};
 
+pub const MAX_NAMES: usize = usize::MAX;
+#[derive(Debug, Clone, Default)]
+pub struct Beyond {
+    pub names: u64,
+    pub moves: u64,
+}
 /// Totals for one move kind or one feature.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Tally {
@@ -73,6 +79,7 @@ pub struct Summary {
     pub feed_min_mm_s: Option<f64>,
     pub feed_max_mm_s: Option<f64>,
     pub tool_changes: u64,
+    pub features_beyond_cap: Beyond,
 }
 
 impl Summary {

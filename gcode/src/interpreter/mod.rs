@@ -178,7 +178,8 @@ impl Interpreter {
 
     /// Interprets one line (`bytes` without the line end, `line` 1-based). `out` is cleared
     /// first, then receives the line's commands, warnings and codes. On error `out.commands`
-    /// is empty and the state is unchanged.
+    /// is empty and the state is unchanged. A UTF-8 byte order mark at the start of line 1
+    /// is skipped (columns count from after it).
     pub fn interpret_line(
         &mut self,
         bytes: &[u8],
@@ -186,6 +187,7 @@ impl Interpreter {
         out: &mut LineOutput,
     ) -> Result<(), Error> {
         out.clear();
+        let bytes = skip_bom(bytes, line);
         if bytes.len() <= self.options.max_line_bytes {
             if let Some(mv) = plain_move::parse(bytes) {
                 if self.plain_move(&mv, line, out) {
@@ -208,6 +210,7 @@ impl Interpreter {
         out: &mut LineOutput,
     ) -> Result<(), Error> {
         out.clear();
+        let bytes = skip_bom(bytes, line);
         let LineOutput {
             commands,
             warnings,
@@ -346,6 +349,19 @@ impl Interpreter {
             self.words(st, words, ctx)?;
         }
         Ok(tokens.comment)
+    }
+}
+
+/// The UTF-8 byte order mark some editors put at the start of a file.
+const BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// `bytes` without a leading byte order mark when it is the file's first line.
+#[inline(always)]
+fn skip_bom(bytes: &[u8], line: u32) -> &[u8] {
+    if line == 1 {
+        bytes.strip_prefix(BOM).unwrap_or(bytes)
+    } else {
+        bytes
     }
 }
 
