@@ -27,35 +27,56 @@ impl<'w> Params<'w> {
         }
     }
 
+    /// The word of `letter`; when it is repeated (a warning, see [`Params::first_repeat`]),
+    /// the last one on the line, as Klipper's parser (a dict per command) takes it.
     pub(super) fn get(&self, letter: u8) -> Option<&'w Word> {
-        if let Some(w) = self.own.iter().find(|w| w.letter == letter) {
-            return Some(w);
+        let mut best = self.own.iter().rev().find(|w| w.letter == letter);
+        for run in &self.extra {
+            if let Some(w) = run.iter().rev().find(|w| w.letter == letter) {
+                if best.map_or(true, |b| w.column > b.column) {
+                    best = Some(w);
+                }
+            }
         }
-        self.extra
-            .iter()
-            .flat_map(|run| run.iter())
-            .find(|w| w.letter == letter)
+        best
     }
 
     /// `get` for several letters in one pass over the command's own words (the runs of
-    /// other codes are searched, as `get` does, only for letters the own words lack).
+    /// other codes, rare, go through `get`).
     pub(super) fn get_many<const N: usize>(&self, letters: [u8; N]) -> [Option<&'w Word>; N] {
         let mut found: [Option<&'w Word>; N] = [None; N];
+        if !self.extra.is_empty() {
+            for (slot, &letter) in found.iter_mut().zip(letters.iter()) {
+                *slot = self.get(letter);
+            }
+            return found;
+        }
         for w in self.own {
             for (slot, &letter) in found.iter_mut().zip(letters.iter()) {
-                if w.letter == letter && slot.is_none() {
+                if w.letter == letter {
                     *slot = Some(w);
                 }
             }
         }
-        if !self.extra.is_empty() {
-            for (slot, &letter) in found.iter_mut().zip(letters.iter()) {
-                if slot.is_none() {
-                    *slot = self.get(letter);
-                }
-            }
-        }
         found
+    }
+
+    /// The first word whose letter appeared before in the command (`X20` of `G1 X10 X20`).
+    pub(super) fn first_repeat(&self) -> Option<&'w Word> {
+        let mut seen: u32 = 0;
+        let mut first: Option<&'w Word> = None;
+        for w in self
+            .own
+            .iter()
+            .chain(self.extra.iter().flat_map(|run| run.iter()))
+        {
+            let bit = 1u32 << (w.letter.wrapping_sub(b'A') & 31);
+            if seen & bit != 0 && first.map_or(true, |f| w.column < f.column) {
+                first = Some(w);
+            }
+            seen |= bit;
+        }
+        first
     }
 
     pub(super) fn has_any(&self, letters: &[u8]) -> bool {
@@ -222,6 +243,7 @@ impl Interpreter {
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let params = Params::new(words);
+        Self::repeats(&params, ctx)?;
         if params.has_any(b"XYZEIJR") {
             if let Some(motion) = st.motion {
                 let head = Head {
@@ -256,6 +278,9 @@ impl Interpreter {
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let column = head.column;
+        if head.known {
+            Self::repeats(params, ctx)?;
+        }
         match (head.letter, head.number, head.subcode) {
             (b'G', 0..=3, None) => self.motion(st, head, params, ctx),
             (b'G', 4, None) => self.dwell(head, params, ctx),
@@ -299,5 +324,20 @@ impl Interpreter {
                 ctx.emit(column, CommandKind::ToolChange { tool })
             }
         }
+    }
+
+    /// A letter given twice in one command: an error in strict mode, else a warning (and
+    /// [`Params::get`] takes the last).
+    fn repeats(params: &Params<'_>, ctx: &mut Ctx<'_>) -> Result<(), Error> {
+        let Some(w) = params.first_repeat() else {
+            return Ok(());
+        };
+        if ctx.strict {
+            return Err(ctx.err(w.column, ErrorCode::RepeatedWord).letter(w.letter));
+        }
+        let mut warning = Warning::new(ctx.line, w.column, WarningCode::RepeatedWord);
+        warning.letter = Some(w.letter);
+        ctx.warn(warning);
+        Ok(())
     }
 }

@@ -34,7 +34,7 @@ use heapless::Vec;
 use crate::codes;
 use crate::command::*;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
-use crate::options::{EMode, Options};
+use crate::options::{EMode, Options, Strictness};
 use crate::plain_move::{self, PlainMove};
 use crate::tokenizer::{tokenize_into, Tokens, Words};
 
@@ -107,6 +107,8 @@ impl Head {
 /// Per-line context: where errors point and where output goes.
 struct Ctx<'o> {
     line: u32,
+    /// Strict mode: suspicious input is an error rather than a warning.
+    strict: bool,
     commands: &'o mut Vec<Command, MAX_COMMANDS_PER_LINE>,
     warnings: &'o mut Vec<Warning, MAX_WARNINGS_PER_LINE>,
     codes: &'o mut Vec<Code, MAX_COMMANDS_PER_LINE>,
@@ -220,6 +222,7 @@ impl Interpreter {
         let mut state = self.state;
         let mut ctx = Ctx {
             line,
+            strict: self.options.strictness == Strictness::Strict,
             commands,
             warnings,
             codes,
@@ -260,6 +263,7 @@ impl Interpreter {
         } = out;
         let mut ctx = Ctx {
             line,
+            strict: self.options.strictness == Strictness::Strict,
             commands,
             warnings,
             codes,
