@@ -66,6 +66,9 @@ pub struct TokenError {
     pub found: Option<u32>,
     /// Checksum computed.
     pub computed: Option<u8>,
+    /// The value concerned: the checksum as written (any size), or ±inf/NaN for an `inf` or
+    /// `nan` where a number was expected.
+    pub value: Option<f64>,
 }
 
 impl TokenError {
@@ -76,6 +79,7 @@ impl TokenError {
             letter,
             found: None,
             computed: None,
+            value: None,
         }
     }
 }
@@ -99,6 +103,14 @@ pub struct Tokens<'a> {
     pub program_marker: bool,
     /// Column of a `(` that is never closed.
     pub unclosed_comment: Option<u32>,
+    /// Column of the first `( )` comment that holds parentheses (read to its matching `)`).
+    pub nested_comment: Option<u32>,
+    /// Column of the first byte after the `*` checksum that is neither space nor comment
+    /// (those bytes are not read as words).
+    pub after_checksum: Option<u32>,
+    /// Column and byte of the first `e`/`E` right after a number and followed by digits
+    /// (`X1e5`): read as an E word, but it looks like an exponent.
+    pub suspicious_exponent: Option<(u32, u8)>,
 }
 
 fn column_of(index: usize) -> u32 {
@@ -162,10 +174,29 @@ pub(crate) fn tokenize_into<'a>(
             }
             let value = match bytes.get(j) {
                 Some(&c) if c.is_ascii_digit() || matches!(c, b'.' | b'-' | b'+') => {
-                    let (v, n) = parse_decimal_at(bytes, j)
-                        .ok_or_else(|| TokenError::new(ErrorCode::BadNumber, i, Some(letter)))?;
+                    let Some((v, n)) = parse_decimal_at(bytes, j) else {
+                        let mut e = TokenError::new(ErrorCode::BadNumber, i, Some(letter));
+                        e.value = nonfinite(bytes, j);
+                        return Err(e);
+                    };
                     i = j + n;
+                    if matches!(bytes.get(i), Some(b'e' | b'E'))
+                        && tokens.suspicious_exponent.is_none()
+                    {
+                        let digits = match bytes.get(i + 1) {
+                            Some(b'+' | b'-') => i + 2,
+                            _ => i + 1,
+                        };
+                        if bytes.get(digits).is_some_and(u8::is_ascii_digit) {
+                            tokens.suspicious_exponent = Some((column_of(i), bytes[i]));
+                        }
+                    }
                     Some(v)
+                }
+                Some(b'i' | b'I' | b'n' | b'N') if nonfinite(bytes, j).is_some() => {
+                    let mut e = TokenError::new(ErrorCode::BadNumber, i, Some(letter));
+                    e.value = nonfinite(bytes, j);
+                    return Err(e);
                 }
                 _ => {
                     i += 1;
@@ -199,18 +230,30 @@ pub(crate) fn tokenize_into<'a>(
                 tokens.comment = Some(&bytes[i + 1..]);
                 break;
             }
-            b'(' => match bytes[i + 1..].iter().position(|&c| c == b')') {
-                Some(close) => i += close + 2,
-                None => {
+            b'(' => match comment_end(bytes, i) {
+                (Some(end), nested) => {
+                    if nested && tokens.nested_comment.is_none() {
+                        tokens.nested_comment = Some(column_of(i));
+                    }
+                    i = end;
+                }
+                (None, _) => {
                     tokens.unclosed_comment = Some(column_of(i));
                     break;
                 }
             },
             b'*' => {
-                check_checksum(bytes, i, tokens)?;
-                // Anything after the checksum but a comment is ignored, as firmware does.
-                if let Some(semi) = bytes[i..].iter().position(|&c| c == b';') {
-                    tokens.comment = Some(&bytes[i + semi + 1..]);
+                let mut k = check_checksum(bytes, i, tokens)?;
+                // Only spaces and a comment may follow; other bytes are not read as words,
+                // and the interpreter reports them.
+                while k < len && is_space(bytes[k]) {
+                    k += 1;
+                }
+                if k < len && bytes[k] != b';' {
+                    tokens.after_checksum = Some(column_of(k));
+                }
+                if let Some(semi) = bytes[k..].iter().position(|&c| c == b';') {
+                    tokens.comment = Some(&bytes[k + semi + 1..]);
                 }
                 break;
             }
@@ -224,8 +267,60 @@ pub(crate) fn tokenize_into<'a>(
     Ok(())
 }
 
-/// Verifies the `*` checksum at `star`: the XOR of every byte before it.
-fn check_checksum(bytes: &[u8], star: usize, tokens: &mut Tokens<'_>) -> Result<(), TokenError> {
+/// The end (one past the matching `)`) of the `( )` comment opening at `open`, counting the
+/// nesting depth (Skeinforge writes `(<setting> ... Space_(mm): 2.0 </setting>)`), and whether
+/// it holds parentheses; `None` when it is never closed.
+fn comment_end(bytes: &[u8], open: usize) -> (Option<usize>, bool) {
+    let mut depth: u32 = 0;
+    let mut nested = false;
+    for (k, &c) in bytes.iter().enumerate().skip(open) {
+        match c {
+            b'(' => {
+                depth += 1;
+                nested |= depth > 1;
+            }
+            b')' => {
+                depth -= 1;
+                if depth == 0 {
+                    return (Some(k + 1), nested);
+                }
+            }
+            _ => {}
+        }
+    }
+    (None, nested)
+}
+
+/// `inf`, `infinity` or `nan` (any case, optionally signed) as a whole word at `at`: the
+/// value it would stand for; `None` for anything else. G-code numbers are never these.
+fn nonfinite(bytes: &[u8], at: usize) -> Option<f64> {
+    let rest = bytes.get(at..)?;
+    let (negative, rest) = match rest.first() {
+        Some(b'-') => (true, &rest[1..]),
+        Some(b'+') => (false, &rest[1..]),
+        _ => (false, rest),
+    };
+    let end = rest
+        .iter()
+        .position(|b| !b.is_ascii_alphabetic())
+        .unwrap_or(rest.len());
+    let word = &rest[..end];
+    if word.eq_ignore_ascii_case(b"inf") || word.eq_ignore_ascii_case(b"infinity") {
+        Some(if negative {
+            f64::NEG_INFINITY
+        } else {
+            f64::INFINITY
+        })
+    } else if word.eq_ignore_ascii_case(b"nan") {
+        Some(f64::NAN)
+    } else {
+        None
+    }
+}
+
+/// Verifies the `*` checksum at `star`: the XOR of every byte before it. Returns the index
+/// after its digits.
+fn check_checksum(bytes: &[u8], star: usize, tokens: &mut Tokens<'_>) -> Result<usize, TokenError> {
     let computed = bytes[..star].iter().fold(0u8, |acc, &b| acc ^ b);
     let mut j = star + 1;
     let mut found: u32 = 0;
@@ -243,10 +338,12 @@ fn check_checksum(bytes: &[u8], star: usize, tokens: &mut Tokens<'_>) -> Result<
         let mut err = TokenError::new(ErrorCode::ChecksumMismatch, star, Some(b'*'));
         err.found = Some(found);
         err.computed = Some(computed);
+        // The number as written, beyond `u32` too (correctly rounded past 2^53).
+        err.value = crate::number::parse_decimal(&bytes[star + 1..j]).map(|(v, _)| v);
         return Err(err);
     }
     tokens.checksum = Some(computed);
-    Ok(())
+    Ok(j)
 }
 
 /// Reads an extended command name and its parameters starting at `start`; returns the end.

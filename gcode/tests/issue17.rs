@@ -109,16 +109,20 @@ fn issue17_max_value_applies_in_mm_after_g20() {
 
 #[test]
 fn issue17_exponent_like_numbers_are_flagged() {
-    for src in ["G1 X1e5 F600\n", "G1 X1E5 F600\n", "G1 X1.5e-3 F600\n"] {
+    for (src, column) in [
+        ("G1 X1e5 F600\n", 6),
+        ("G1 X1E5 F600\n", 6),
+        ("G1 X1.5e-3 F600\n", 8),
+    ] {
         let e = strict_error(src);
         assert_eq!(
             (e.code, e.column),
-            (ErrorCode::SuspiciousExponent, 6),
+            (ErrorCode::SuspiciousExponent, column),
             "{src}"
         );
         // Lenient: read as two words (X, then E), as Klipper does, with a warning.
         let w = warnings(src, WarningCode::SuspiciousExponent);
-        assert_eq!((w.len(), w[0].column), (1, 6), "{src}");
+        assert_eq!((w.len(), w[0].column), (1, column), "{src}");
     }
     let m = moves("G1 X1e5 F600\n");
     assert_eq!((m[0].to.x_mm, m[0].to.e_mm), (1.0, 5.0));

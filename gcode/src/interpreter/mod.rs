@@ -329,7 +329,7 @@ impl Interpreter {
         tokenize_into(bytes, words, &mut tokens).map_err(|t| {
             let mut e = ctx.err(t.column, t.code);
             e.letter = t.letter;
-            e.value = t.found.map(f64::from);
+            e.value = t.value.or(t.found.map(f64::from));
             e.limit = t.computed.map(f64::from);
             if t.code == ErrorCode::TooManyWords {
                 e.limit = Some(crate::tokenizer::MAX_WORDS as f64);
@@ -338,6 +338,32 @@ impl Interpreter {
         })?;
         if let Some(column) = tokens.unclosed_comment {
             ctx.warn(Warning::new(ctx.line, column, WarningCode::UnclosedComment));
+        }
+        if let Some(column) = tokens.nested_comment {
+            // Read as one comment either way; RS274 has no nesting, so strict mode says so.
+            if ctx.strict {
+                ctx.warn(Warning::new(ctx.line, column, WarningCode::NestedComment));
+            }
+        }
+        if let Some(column) = tokens.after_checksum {
+            if ctx.strict {
+                return Err(ctx.err(column, ErrorCode::TextAfterChecksum));
+            }
+            ctx.warn(Warning::new(
+                ctx.line,
+                column,
+                WarningCode::TextAfterChecksum,
+            ));
+        }
+        if let Some((column, letter)) = tokens.suspicious_exponent {
+            if ctx.strict {
+                return Err(ctx
+                    .err(column, ErrorCode::SuspiciousExponent)
+                    .letter(letter));
+            }
+            let mut w = Warning::new(ctx.line, column, WarningCode::SuspiciousExponent);
+            w.letter = Some(letter);
+            ctx.warn(w);
         }
         if let Some(n) = tokens.line_number {
             if !(0.0..=f64::from(u32::MAX)).contains(&n) || !is_whole(n) {
