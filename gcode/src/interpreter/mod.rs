@@ -247,8 +247,9 @@ impl Interpreter {
     /// cleared) when the line is outside what it models or its numbers would be an error,
     /// which the general path then reports.
     fn plain_move(&mut self, mv: &PlainMove<'_>, line: u32, out: &mut LineOutput) -> bool {
-        // The word path's rules for every value (checked once, on the largest) and for F.
-        if !self.in_range(mv.max_abs) {
+        // The word path's rules for every value (checked once, on the largest, in mm: every
+        // word here is a length or a feed) and for F.
+        if !self.in_range(mv.max_abs * Self::unit(&self.state)) {
             return false;
         }
         let feed = mv.get(plain_move::F);

@@ -28,8 +28,9 @@ impl Interpreter {
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let [f_word, x_word, y_word, z_word, e_word] = params.get_many(*b"FXYZE");
-        let feed = f_word.map(|w| self.feed_value(w, ctx)).transpose()?;
-        let value = |word: Option<&Word>| word.map(|w| self.value(w, ctx)).transpose();
+        let unit = Self::unit(st);
+        let feed = f_word.map(|w| self.feed_value(w, unit, ctx)).transpose()?;
+        let value = |word: Option<&Word>| word.map(|w| self.value_in(w, unit, ctx)).transpose();
         let axes = AxisValues {
             x: value(x_word)?,
             y: value(y_word)?,

@@ -126,7 +126,7 @@ impl Interpreter {
                 }
                 Some(w) => {
                     *flag = true;
-                    Ok(Some(self.value(w, ctx)? * unit))
+                    Ok(Some(self.value_in(w, unit, ctx)? * unit))
                 }
             }
         };

@@ -27,18 +27,25 @@ impl Interpreter {
         v.abs() <= self.options.max_value
     }
 
+    /// The number of a word that is no length (S, P, T...), within [`Options::max_value`].
     pub(super) fn value(&self, w: &Word, ctx: &Ctx<'_>) -> Result<f64, Error> {
+        self.value_in(w, 1.0, ctx)
+    }
+
+    /// The number of a word as written, whose value in mm (or mm/min) is `v · unit`: within
+    /// [`Options::max_value`] after the conversion (the error's limit is in program units).
+    pub(super) fn value_in(&self, w: &Word, unit: f64, ctx: &Ctx<'_>) -> Result<f64, Error> {
         let v = w
             .value
             .ok_or_else(|| ctx.err(w.column, ErrorCode::BadNumber).letter(w.letter))?;
-        if self.in_range(v) {
+        if self.in_range(v * unit) {
             Ok(v)
         } else {
             Err(ctx
                 .err(w.column, ErrorCode::NumberOutOfRange)
                 .letter(w.letter)
                 .value(v)
-                .limit(self.options.max_value))
+                .limit(self.options.max_value / unit))
         }
     }
 
@@ -50,7 +57,11 @@ impl Interpreter {
         letter: u8,
         ctx: &Ctx<'_>,
     ) -> Result<Option<f64>, Error> {
-        Ok(self.opt(params, letter, ctx)?.map(|v| v * Self::unit(st)))
+        let unit = Self::unit(st);
+        match params.get(letter) {
+            None => Ok(None),
+            Some(w) => Ok(Some(self.value_in(w, unit, ctx)? * unit)),
+        }
     }
 
     /// Sets the modal feed from an F word, if any.
@@ -71,15 +82,16 @@ impl Interpreter {
         ctx: &Ctx<'_>,
     ) -> Result<(), Error> {
         if let Some(w) = word {
-            let f = self.feed_value(w, ctx)?;
+            let f = self.feed_value(w, Self::unit(st), ctx)?;
             Self::set_feed(st, f);
         }
         Ok(())
     }
 
-    /// The value of an F word: a number within `max_value` and above zero.
-    pub(super) fn feed_value(&self, w: &Word, ctx: &Ctx<'_>) -> Result<f64, Error> {
-        let f = self.value(w, ctx)?;
+    /// The value of an F word (program units per minute, `unit` mm each): within `max_value`
+    /// in mm/min, and above zero.
+    pub(super) fn feed_value(&self, w: &Word, unit: f64, ctx: &Ctx<'_>) -> Result<f64, Error> {
+        let f = self.value_in(w, unit, ctx)?;
         if !is_valid_feed(f) {
             return Err(ctx
                 .err(w.column, ErrorCode::NumberOutOfRange)
