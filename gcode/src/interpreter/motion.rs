@@ -3,7 +3,7 @@
 use crate::arc::{self, ArcError};
 use crate::command::*;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
-use crate::options::{EMode, Strictness};
+use crate::options::{ArcToleranceRule, EMode, Strictness};
 use crate::tokenizer::Word;
 
 use super::dispatch::Params;
@@ -168,15 +168,18 @@ impl Interpreter {
                 (i.map(|v| v * unit), j.map(|v| v * unit), None, 1)
             }
         };
-        let tol = (
-            self.options.arc_radius_tolerance_mm,
-            self.options.arc_radius_tolerance_ratio,
-        );
         let (start, end) = ((from.x_mm, from.y_mm), (to.x_mm, to.y_mm));
         let result = if i.is_some() || j.is_some() {
             let offset = (i.unwrap_or(0.0), j.unwrap_or(0.0));
-            arc::from_center(start, end, offset, clockwise, turns, tol)
+            self.center_arc(start, end, offset, clockwise, turns, head, ctx)
         } else if let Some(r) = r {
+            let tol = match self.options.arc_tolerance_rule {
+                ArcToleranceRule::Sum => (
+                    self.options.arc_radius_tolerance_mm,
+                    self.options.arc_radius_tolerance_ratio,
+                ),
+                ArcToleranceRule::Both => (self.arc_tolerance(r), 0.0),
+            };
             match arc::from_radius(start, end, r, clockwise, turns, tol) {
                 // Lenient mode does what Marlin does with an R too small for its chord: a half
                 // circle on the chord (centre at its midpoint), with a warning. Strict mode
@@ -191,6 +194,13 @@ impl Interpreter {
                     ctx.warn(w);
                     let half = libm_copysign(chord_mm / 2.0, r);
                     arc::from_radius(start, end, half, clockwise, turns, tol)
+                }
+                // Which degenerate R arc it is, for the message: R0, or an end on the start.
+                Err(ArcError::Degenerate) => {
+                    return Err(ctx
+                        .err(head.column, ErrorCode::ArcDegenerate)
+                        .letter(b'R')
+                        .value(r))
                 }
                 other => other,
             }
@@ -219,8 +229,63 @@ impl Interpreter {
                 .err(head.column, ErrorCode::ArcEndTooFar)
                 .value(chord_mm)
                 .limit(diameter_mm)),
-            Err(ArcError::Degenerate) => Err(ctx.err(head.column, ErrorCode::ArcDegenerate)),
+            // The centre form's only degenerate case: I/J put the centre on the start.
+            Err(ArcError::Degenerate) => Err(ctx
+                .err(head.column, ErrorCode::ArcDegenerate)
+                .letter(b'I')
+                .value(0.0)),
         }
+    }
+
+    /// The radius tolerance for an arc of `radius_mm`, by [`Options::arc_tolerance_rule`].
+    fn arc_tolerance(&self, radius_mm: f64) -> f64 {
+        let (mm, ratio) = (
+            self.options.arc_radius_tolerance_mm,
+            self.options.arc_radius_tolerance_ratio,
+        );
+        match self.options.arc_tolerance_rule {
+            ArcToleranceRule::Sum => arc::tolerance_mm(radius_mm, mm, ratio),
+            ArcToleranceRule::Both => mm.max(ratio * radius_mm.abs()),
+        }
+    }
+
+    /// Centre form (I/J). The radii at the start and the end must agree within
+    /// [`Self::arc_tolerance`]. Beyond it, strict mode and
+    /// [`Options::arc_radius_mismatch_error`] report [`ErrorCode::ArcRadiusMismatch`]; lenient
+    /// mode keeps the arc as Marlin's `plan_arc` draws it, with a warning: the centre is
+    /// `start + (I, J)`, the radius the start's, the sweep runs from the start's angle to the
+    /// end point's angle about that centre, and the move ends at the end point as given (the
+    /// radial step `|r_start − r_end|` is closed by the last chord, as Marlin's final segment
+    /// to the target does).
+    #[allow(clippy::too_many_arguments)]
+    fn center_arc(
+        &self,
+        start: (f64, f64),
+        end: (f64, f64),
+        offset: (f64, f64),
+        clockwise: bool,
+        turns: u32,
+        head: &Head,
+        ctx: &mut Ctx<'_>,
+    ) -> Result<arc::ArcXy, ArcError> {
+        // Built without a radius check (an infinite tolerance), which is made here.
+        let a = arc::from_center(start, end, offset, clockwise, turns, (f64::INFINITY, 0.0))?;
+        let r_end = (end.0 - a.center_x_mm).hypot_or(end.1 - a.center_y_mm);
+        let difference_mm = (a.radius_mm - r_end).abs();
+        let tolerance_mm = self.arc_tolerance(a.radius_mm);
+        if difference_mm.is_nan() || difference_mm > tolerance_mm {
+            if ctx.strict || self.options.arc_radius_mismatch_error {
+                return Err(ArcError::RadiusMismatch {
+                    difference_mm,
+                    tolerance_mm,
+                });
+            }
+            let mut w = Warning::new(ctx.line, head.column, WarningCode::ArcRadiusMismatch);
+            w.value = Some(difference_mm);
+            w.limit = Some(tolerance_mm);
+            ctx.warn(w);
+        }
+        Ok(a)
     }
 
     /// The E-mode heuristic (files that never state M82/M83), see [`EModeEvidence`].
