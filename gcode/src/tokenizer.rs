@@ -45,14 +45,26 @@ pub struct Extended<'a> {
 impl<'a> Extended<'a> {
     /// The raw value of parameter `key` (case-insensitive), `None` when absent.
     pub fn param(&self, key: &str) -> Option<&'a [u8]> {
-        self.params
-            .split(|b| b.is_ascii_whitespace())
-            .filter_map(|item| {
-                let eq = item.iter().position(|&b| b == b'=')?;
-                Some((&item[..eq], &item[eq + 1..]))
-            })
-            .find(|(k, _)| k.eq_ignore_ascii_case(key.as_bytes()))
-            .map(|(_, v)| v)
+        self.param_at(key).map(|(value, _)| value)
+    }
+
+    /// [`Self::param`] and the 1-based column of the parameter's key on the line.
+    pub fn param_at(&self, key: &str) -> Option<(&'a [u8], u32)> {
+        let mut offset = 0; // of `item` in `params`
+        for item in self.params.split(|b| b.is_ascii_whitespace()) {
+            let at = offset;
+            offset += item.len() + 1;
+            let Some(eq) = item.iter().position(|&b| b == b'=') else {
+                continue;
+            };
+            if item[..eq].eq_ignore_ascii_case(key.as_bytes()) {
+                let column = self
+                    .column
+                    .saturating_add(u32::try_from(self.name.len() + at).unwrap_or(u32::MAX));
+                return Some((&item[eq + 1..], column));
+            }
+        }
+        None
     }
 }
 

@@ -95,19 +95,18 @@ impl Interpreter {
         let code = Code::Extended(name);
         ctx.count(code.clone());
         if ext.name.eq_ignore_ascii_case(b"SET_VELOCITY_LIMIT") {
-            let get = |key: &str| -> Result<Option<f64>, Error> {
-                match ext.param(key) {
-                    None => Ok(None),
-                    Some(raw) => match crate::number::parse_decimal(raw) {
-                        Some((v, n)) if n == raw.len() && v.abs() <= self.options.max_value => {
-                            Ok(Some(v))
-                        }
-                        Some((v, n)) if n == raw.len() => Err(ctx
-                            .err(ext.column, ErrorCode::NumberOutOfRange)
-                            .value(v)
-                            .limit(self.options.max_value)),
-                        _ => Err(ctx.err(ext.column, ErrorCode::BadNumber)),
-                    },
+            let get = |key: &'static str| -> Result<Option<f64>, Error> {
+                let Some((raw, column)) = ext.param_at(key) else {
+                    return Ok(None);
+                };
+                match crate::number::parse_decimal(raw) {
+                    Some((v, n)) if n == raw.len() && self.in_range(v) => Ok(Some(v)),
+                    Some((v, n)) if n == raw.len() => Err(ctx
+                        .err(column, ErrorCode::NumberOutOfRange)
+                        .parameter(key)
+                        .value(v)
+                        .limit(self.options.max_value)),
+                    _ => Err(ctx.err(column, ErrorCode::BadNumber).parameter(key)),
                 }
             };
             let limit = LimitChange::VelocityLimit {
