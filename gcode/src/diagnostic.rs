@@ -195,10 +195,7 @@ impl fmt::Display for Error {
             Some(ref name) => name,
             None => &letter,
         };
-        let name = match self.parameter {
-            Some(name) => name,
-            None => "",
-        };
+        let name = self.parameter.unwrap_or_default();
         match self.code {
             ErrorCode::BadNumber => match self.value {
                 Some(v) if v.is_nan() => {

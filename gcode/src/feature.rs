@@ -66,8 +66,10 @@ impl Feature {
         feature
     }
 
-    pub fn display_escaped(&self) -> &str {
-        self.as_str()
+    /// The name for a terminal, control characters escaped (see
+    /// [`display_escaped`](crate::display_escaped)).
+    pub fn display_escaped(&self) -> crate::names::Escaped<'_> {
+        crate::names::display_escaped(self.as_str())
     }
     /// The name's bytes.
     pub fn as_bytes(&self) -> &[u8] {

@@ -16,11 +16,16 @@
 
 pub mod annotation;
 pub mod arc;
+#[cfg(feature = "std")]
+pub mod ceiling;
+#[cfg(feature = "std")]
+pub mod code_counts;
 mod codes;
 pub mod command;
 pub mod diagnostic;
 mod feature;
 pub mod interpreter;
+pub mod names;
 #[cfg_attr(feature = "std", allow(dead_code))]
 mod nostd_math;
 pub mod number;
@@ -32,17 +37,20 @@ pub mod reader;
 pub mod summary;
 pub mod tokenizer;
 
+#[cfg(feature = "std")]
+pub use ceiling::DiagnosticCeiling;
+#[cfg(feature = "std")]
+pub use code_counts::CodeCounts;
 pub use command::*;
 pub use diagnostic::{Error, ErrorCode, Warning, WarningCode};
 pub use interpreter::{Interpreter, LineOutput, MAX_COMMANDS_PER_LINE};
+#[cfg(feature = "std")]
+pub use names::BeyondCap;
+pub use names::{display_escaped, Escaped, MAX_NAMES};
 pub use number::parse_decimal;
 pub use options::{ArcToleranceRule, EMode, Options, Strictness};
 #[cfg(feature = "std")]
-pub use reader::{CodeCounts, CommandReader, Diagnostics};
+pub use reader::{CommandReader, Diagnostics};
 #[cfg(feature = "std")]
-pub use summary::{Summary, MAX_NAMES};
-#[cfg(feature = "std")]
-pub fn display_escaped(name: &str) -> &str {
-    name
-}
+pub use summary::Summary;
 pub use tokenizer::{tokenize, Tokens, Word, Words};

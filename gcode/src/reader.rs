@@ -6,10 +6,11 @@
 //! [`ErrorCode::LineTooLong`]. Line ends may be LF, CRLF or mixed; the last line needs none.
 
 use std::collections::BTreeMap;
-use std::fmt;
 use std::io::{self, BufRead, Read};
 
-use crate::command::{Code, Command};
+use crate::ceiling::{DiagnosticCeiling, FIRST_LINES};
+pub use crate::code_counts::{CodeCounts, CodeKey};
+use crate::command::Command;
 use crate::diagnostic::{Error, ErrorCode, Warning, WarningCode};
 use crate::interpreter::{Interpreter, LineOutput};
 use crate::options::{Options, Strictness};
@@ -24,6 +25,8 @@ pub struct Diagnostics {
     /// The first `Options::max_examples` warnings, in file order.
     pub warning_examples: Vec<Warning>,
     pub errors_by_code: BTreeMap<ErrorCode, u64>,
+    /// Errors on the first [`FIRST_LINES`] lines (for [`DiagnosticCeiling`]).
+    pub errors_in_first_lines: u32,
     pub warnings_by_code: BTreeMap<WarningCode, u64>,
     max_examples: usize,
 }
@@ -38,6 +41,9 @@ impl Diagnostics {
 
     fn error(&mut self, e: Error) {
         self.errors += 1;
+        if e.line <= FIRST_LINES {
+            self.errors_in_first_lines += 1;
+        }
         *self.errors_by_code.entry(e.code).or_default() += 1;
         if self.error_examples.len() < self.max_examples {
             self.error_examples.push(e);
@@ -50,126 +56,6 @@ impl Diagnostics {
         if self.warning_examples.len() < self.max_examples {
             self.warning_examples.push(w);
         }
-    }
-}
-
-/// A command code as counted: `G1`, `M104`, `G29.1`, `T0`, `SET_VELOCITY_LIMIT`.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum CodeKey {
-    Word {
-        letter: u8,
-        number: u32,
-        subcode: Option<u8>,
-    },
-    Extended(String),
-}
-
-impl fmt::Display for CodeKey {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            CodeKey::Word {
-                letter,
-                number,
-                subcode,
-            } => {
-                write!(f, "{}{}", *letter as char, number)?;
-                if let Some(s) = subcode {
-                    write!(f, ".{s}")?;
-                }
-                Ok(())
-            }
-            CodeKey::Extended(name) => f.write_str(name),
-        }
-    }
-}
-
-/// Letters counted in the flat table, and how many numbers each covers.
-const FAST_LETTERS: [u8; 3] = [b'G', b'M', b'T'];
-const FAST_NUMBERS: usize = 1024;
-
-/// How many times each command code appeared (modal codes such as `G90` included).
-#[derive(Debug, Clone)]
-pub struct CodeCounts {
-    /// `G`/`M`/`T` with number below `FAST_NUMBERS` and no subcode: a flat table, no hashing.
-    fast: Vec<u64>,
-    other: BTreeMap<CodeKey, u64>,
-}
-
-impl Default for CodeCounts {
-    fn default() -> Self {
-        CodeCounts {
-            fast: vec![0; FAST_LETTERS.len() * FAST_NUMBERS],
-            other: BTreeMap::new(),
-        }
-    }
-}
-
-impl CodeCounts {
-    #[inline]
-    pub fn add(&mut self, code: &Code) {
-        match code {
-            Code::Word {
-                letter,
-                number,
-                subcode: None,
-            } if (*number as usize) < FAST_NUMBERS => {
-                if let Some(slot) = FAST_LETTERS.iter().position(|l| l == letter) {
-                    self.fast[slot * FAST_NUMBERS + *number as usize] += 1;
-                    return;
-                }
-                let key = CodeKey::Word {
-                    letter: *letter,
-                    number: *number,
-                    subcode: None,
-                };
-                *self.other.entry(key).or_default() += 1;
-            }
-            Code::Word {
-                letter,
-                number,
-                subcode,
-            } => {
-                let key = CodeKey::Word {
-                    letter: *letter,
-                    number: *number,
-                    subcode: *subcode,
-                };
-                *self.other.entry(key).or_default() += 1;
-            }
-            Code::Extended(name) => {
-                *self
-                    .other
-                    .entry(CodeKey::Extended(name.as_str().to_owned()))
-                    .or_default() += 1;
-            }
-        }
-    }
-
-    /// Every code seen with its count, sorted (`G0`, `G1`, ..., `M104`, ..., extended names).
-    pub fn to_map(&self) -> BTreeMap<CodeKey, u64> {
-        let mut map = self.other.clone();
-        for (slot, letter) in FAST_LETTERS.iter().enumerate() {
-            for number in 0..FAST_NUMBERS {
-                let n = self.fast[slot * FAST_NUMBERS + number];
-                if n > 0 {
-                    let key = CodeKey::Word {
-                        letter: *letter,
-                        number: number as u32,
-                        subcode: None,
-                    };
-                    map.insert(key, n);
-                }
-            }
-        }
-        map
-    }
-
-    pub fn extended_beyond_cap(&self) -> crate::summary::Beyond {
-        Default::default()
-    }
-    /// Total number of command codes.
-    pub fn total(&self) -> u64 {
-        self.fast.iter().sum::<u64>() + self.other.values().sum::<u64>()
     }
 }
 
@@ -221,9 +107,12 @@ impl<R: BufRead> CommandReader<R> {
         &self.codes
     }
 
+    /// The [`DiagnosticCeiling`] verdict on what was read so far: `false` when so many lines
+    /// were in error that the input is no G-code (binary junk read leniently).
     pub fn looks_like_gcode(&self) -> bool {
-        true
+        DiagnosticCeiling::default().check(self.lines, &self.diagnostics)
     }
+
     /// Lines read so far.
     pub fn lines(&self) -> u32 {
         self.lines

@@ -8,13 +8,8 @@
 use std::collections::BTreeMap;
 
 use crate::command::{Command, CommandKind, Geometry, Move, MoveKind, Position};
+use crate::names::{BeyondCap, MAX_NAMES};
 
-pub const MAX_NAMES: usize = usize::MAX;
-#[derive(Debug, Clone, Default)]
-pub struct Beyond {
-    pub names: u64,
-    pub moves: u64,
-}
 /// Totals for one move kind or one feature.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Tally {
@@ -70,8 +65,13 @@ pub struct Summary {
     pub full_circle_arcs: u64,
     /// Highest layer index seen on a move (the layer count when the slicer marks layers).
     pub layers: u32,
-    /// Per slicer feature tag (moves without a tag are under "").
+    /// Per slicer feature tag (moves without a tag are under ""), at most [`MAX_NAMES`]
+    /// tags; print them through [`crate::display_escaped`] (they are the file's bytes).
     pub features: BTreeMap<String, Tally>,
+    /// The moves under tags beyond the first [`MAX_NAMES`], together.
+    pub features_beyond_cap: Tally,
+    /// How many tags those were.
+    pub feature_names_beyond_cap: BeyondCap,
     /// Extent of deposition moves (arcs included through their extreme points).
     pub deposition_bounds: Option<Bounds>,
     /// Net E per tool, mm.
@@ -79,7 +79,6 @@ pub struct Summary {
     pub feed_min_mm_s: Option<f64>,
     pub feed_max_mm_s: Option<f64>,
     pub tool_changes: u64,
-    pub features_beyond_cap: Beyond,
 }
 
 impl Summary {
@@ -154,10 +153,17 @@ impl Summary {
             self.rapid_moves += 1;
         }
         self.layers = self.layers.max(m.layer);
-        self.features
-            .entry(m.feature.as_str().to_owned())
-            .or_default()
-            .add(length_mm, de);
+        let name = m.feature.as_str();
+        if let Some(t) = self.features.get_mut(name) {
+            t.add(length_mm, de);
+        } else if self.features.len() < MAX_NAMES {
+            let mut t = Tally::default();
+            t.add(length_mm, de);
+            self.features.insert(name.to_owned(), t);
+        } else {
+            self.features_beyond_cap.add(length_mm, de);
+            self.feature_names_beyond_cap.note(name.as_bytes());
+        }
         *self.filament_by_tool_mm.entry(m.tool).or_default() += de;
         self.feed_min_mm_s = Some(
             self.feed_min_mm_s

@@ -41,6 +41,7 @@ fn every_corpus_file_reads_leniently_without_errors() {
             assert_eq!(d.errors, 0, "{name}: {:?}", d.error_examples);
         }
         assert!(r.summary.moves() > 0, "{name}: has moves");
+        assert!(r.looks_like_gcode, "{name}: below the diagnostic ceiling");
     }
 }
 

@@ -243,7 +243,7 @@ fn issue17_feature_and_macro_tables_are_capped() {
     }
     assert!(summary.features.len() <= 1000 && gcode::MAX_NAMES <= 1000);
     assert_eq!(
-        summary.features_beyond_cap.names,
+        summary.feature_names_beyond_cap.names,
         2500 - summary.features.len() as u64
     );
     assert_eq!(
@@ -257,7 +257,7 @@ fn issue17_feature_and_macro_tables_are_capped() {
         .filter(|k| matches!(k, gcode::reader::CodeKey::Extended(_)))
         .count();
     assert!(extended <= 1000);
-    assert_eq!(codes.extended_beyond_cap().names, 2500 - extended as u64);
+    assert_eq!(codes.beyond_cap().names, 2500 - extended as u64);
     assert_eq!(codes.total(), 5000, "every command is still counted");
 }
 

@@ -53,6 +53,8 @@ pub struct Read {
     pub diagnostics: Diagnostics,
     pub lines: u32,
     pub stream_errors: usize,
+    /// The reader's [`gcode::DiagnosticCeiling`] verdict.
+    pub looks_like_gcode: bool,
 }
 
 /// Reads a file to the end, summarising every command.
@@ -72,6 +74,7 @@ pub fn read(path: &Path, options: Options) -> Read {
         diagnostics: reader.diagnostics().clone(),
         lines: reader.lines(),
         stream_errors,
+        looks_like_gcode: reader.looks_like_gcode(),
     }
 }
 
