@@ -2,7 +2,7 @@
 //!
 //! G-code numbers are plain decimals: an optional sign, digits, an optional point and more
 //! digits (`10`, `-2.5`, `.5`, `-0.`, `+1`, `100.`). There is no exponent: `E` is the extruder
-//! axis, so `X1E5` is two words.
+//! axis, so `X1E5` is two words (the tokenizer flags the form as `suspicious_exponent`).
 //!
 //! # Algorithm
 //! The digits are accumulated into a `u64` mantissa `m` (at most 19 digits, so it cannot

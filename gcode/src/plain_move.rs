@@ -17,8 +17,11 @@
 //! `K`, a repeated letter, a bare letter, `X 10`, `X1Y2`, a bad number) returns `None`, and the
 //! interpreter takes the general path, which is the definition of the language. The
 //! interpreter also falls back for a line its fast path does not model (I/J on a G0/G1, an arc
-//! without I/J) and when the numbers would be an error (out of range, F ≤ 0, no feed yet, an
-//! arc whose radius differs at its ends): errors are built in one place only. A differential
+//! without I/J) and when the numbers would be an error (out of range in mm, F ≤ 0, no feed
+//! yet, in strict mode an arc whose radius differs at its ends): errors are built in one place
+//! only. The forms the general path warns about never pass [`parse`]: a repeated letter, text
+//! after a `*` checksum, `X1e5` (a byte other than a space or `;` after a number), `( )`
+//! comments. (A BOM on line 1 is removed before either path sees the line.) A differential
 //! test holds both paths equal on generated lines and on every corpus line
 //! (`gcode/tests/fast_path.rs`), and a fuzz target does the same on arbitrary bytes
 //! (`gcode/fuzz/fuzz_targets/fast_path.rs`).

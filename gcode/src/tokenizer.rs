@@ -5,9 +5,13 @@
 //!   words (`G1X10Y-2.5`) and optional spaces between letter and number (`X 10`); a letter
 //!   with no number is a flag (`G28 X Y`, `M620 M`);
 //! - `N<int>` as the first word: line number; `*<int>`: checksum, the XOR of every byte
-//!   before the `*`; a wrong checksum is an error, a missing one is fine;
+//!   before the `*`; a wrong checksum is an error, a missing one is fine; anything after it
+//!   but spaces and a `;` comment is reported in [`Tokens::after_checksum`];
 //! - `;` comment to the end of the line (its text is kept for slicer annotations), `( )`
-//!   comments anywhere, `%` program markers (a line starting with `%`);
+//!   comments anywhere, nested by depth (Skeinforge's `(... Space_(mm): 2.0 </setting>)`,
+//!   [`Tokens::nested_comment`]), `%` program markers (a line starting with `%`);
+//! - no exponents: `X1e5` is `X1 E5`, noted in [`Tokens::suspicious_exponent`]; `inf`/`nan`
+//!   after a letter is [`ErrorCode::BadNumber`] at that letter;
 //! - Klipper extended commands: a first word of two or more letters/underscores
 //!   (`SET_VELOCITY_LIMIT ACCEL=500`, `EXCLUDE_OBJECT_START NAME=a`) is a name and raw
 //!   `KEY=VALUE` parameters;
