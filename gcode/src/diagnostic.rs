@@ -371,13 +371,16 @@ pub struct Warning {
     /// 1-based byte column (0 when it concerns the whole line).
     pub column: u32,
     pub code: WarningCode,
-    /// [`WarningCode::UnknownCode`]: the code's letter, number and subcode (`G`, 5, None).
+    /// [`WarningCode::UnknownCode`]: the code's letter, number and subcode (`G`, 5, None);
+    /// [`WarningCode::RepeatedWord`]: the letter; [`WarningCode::SuspiciousExponent`]: the
+    /// `e` or `E` byte.
     pub letter: Option<u8>,
     pub number: Option<u32>,
     pub subcode: Option<u8>,
     /// [`WarningCode::EModeSuspect`]: true when the values look relative (absolute assumed).
     pub looks_relative: bool,
-    /// [`WarningCode::ArcEndTooFar`]: the chord and the diameter 2|R|, mm.
+    /// [`WarningCode::ArcEndTooFar`]: the chord and the diameter 2|R|, mm;
+    /// [`WarningCode::ArcRadiusMismatch`]: the radius difference and the tolerance, mm.
     pub value: Option<f64>,
     pub limit: Option<f64>,
 }
