@@ -46,6 +46,21 @@ fn issue17_bom_does_not_drop_the_first_line() {
     assert_eq!(m[0].to.x_mm, 7.0);
 }
 
+#[test]
+fn fuzz_fast_path_a_bom_is_skipped_once_on_both_paths() {
+    // Found by the `fast_path` fuzz target: the fast path's fallback skipped a second BOM.
+    let line = b"\xEF\xBB\xBF\xEF\xBB\xBF";
+    let mut fast = Interpreter::new(Options::default());
+    let mut general = Interpreter::new(Options::default());
+    let mut out = LineOutput::default();
+    let a = fast.interpret_line(line, 1, &mut out).map_err(|e| e.code);
+    let b = general
+        .interpret_line_general(line, 1, &mut out)
+        .map_err(|e| e.code);
+    assert_eq!(a, b);
+    assert_eq!(a, Err(ErrorCode::UnknownWordLetter));
+}
+
 // 2. Repeated words --------------------------------------------------------------------------
 
 #[test]

@@ -198,7 +198,7 @@ impl Interpreter {
                 out.clear();
             }
         }
-        self.interpret_line_general(bytes, line, out)
+        self.general(bytes, line, out)
     }
 
     /// [`Self::interpret_line`] without the plain-move fast path: every line through the
@@ -211,8 +211,13 @@ impl Interpreter {
         line: u32,
         out: &mut LineOutput,
     ) -> Result<(), Error> {
+        self.general(skip_bom(bytes, line), line, out)
+    }
+
+    /// The general path on a line whose BOM, if any, is already skipped (so that it is
+    /// skipped once only: a second BOM is an error on both paths).
+    fn general(&mut self, bytes: &[u8], line: u32, out: &mut LineOutput) -> Result<(), Error> {
         out.clear();
-        let bytes = skip_bom(bytes, line);
         let LineOutput {
             commands,
             warnings,
