@@ -36,6 +36,7 @@ pub mod reader;
 #[cfg(feature = "std")]
 pub mod summary;
 pub mod tokenizer;
+mod warning;
 
 #[cfg(feature = "std")]
 pub use ceiling::DiagnosticCeiling;
