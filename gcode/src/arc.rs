@@ -97,29 +97,43 @@ pub fn from_center(
     turns: u32,
     tolerance: (f64, f64),
 ) -> Result<ArcXy, ArcError> {
-    let (cx, cy) = (start.0 + offset.0, start.1 + offset.1);
-    let r_start = libm_hypot(start.0 - cx, start.1 - cy);
-    let r_end = libm_hypot(end.0 - cx, end.1 - cy);
-    if r_start == 0.0 {
-        return Err(ArcError::Degenerate);
-    }
-    let tol = tolerance_mm(r_start, tolerance.0, tolerance.1);
-    let difference_mm = (r_start - r_end).abs();
+    let (arc, r_end) = from_center_radii(start, end, offset, clockwise, turns)?;
+    let tol = tolerance_mm(arc.radius_mm, tolerance.0, tolerance.1);
+    let difference_mm = (arc.radius_mm - r_end).abs();
     if difference_mm.is_nan() || difference_mm > tol {
         return Err(ArcError::RadiusMismatch {
             difference_mm,
             tolerance_mm: tol,
         });
     }
+    Ok(arc)
+}
+
+/// Centre form without the radius check: the arc (radius at the start, sweep to the end's
+/// angle) and the radius at the end, for a caller that applies its own rule to the two.
+pub fn from_center_radii(
+    start: (f64, f64),
+    end: (f64, f64),
+    offset: (f64, f64),
+    clockwise: bool,
+    turns: u32,
+) -> Result<(ArcXy, f64), ArcError> {
+    let (cx, cy) = (start.0 + offset.0, start.1 + offset.1);
+    let r_start = libm_hypot(start.0 - cx, start.1 - cy);
+    let r_end = libm_hypot(end.0 - cx, end.1 - cy);
+    if r_start == 0.0 {
+        return Err(ArcError::Degenerate);
+    }
     let closed = libm_hypot(end.0 - start.0, end.1 - start.1) < FULL_CIRCLE_EPSILON_MM;
     let a0 = libm_atan2(start.1 - cy, start.0 - cx);
     let a1 = libm_atan2(end.1 - cy, end.0 - cx);
-    Ok(ArcXy {
+    let arc = ArcXy {
         center_x_mm: cx,
         center_y_mm: cy,
         radius_mm: r_start,
         sweep_rad: sweep(a0, a1, clockwise, closed, turns),
-    })
+    };
+    Ok((arc, r_end))
 }
 
 /// Radius form: signed `radius_mm` (negative for the larger arc).

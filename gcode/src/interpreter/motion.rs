@@ -268,9 +268,8 @@ impl Interpreter {
         head: &Head,
         ctx: &mut Ctx<'_>,
     ) -> Result<arc::ArcXy, ArcError> {
-        // Built without a radius check (an infinite tolerance), which is made here.
-        let a = arc::from_center(start, end, offset, clockwise, turns, (f64::INFINITY, 0.0))?;
-        let r_end = (end.0 - a.center_x_mm).hypot_or(end.1 - a.center_y_mm);
+        // Built without the radius check, which is made here by the options' rule.
+        let (a, r_end) = arc::from_center_radii(start, end, offset, clockwise, turns)?;
         let difference_mm = (a.radius_mm - r_end).abs();
         let tolerance_mm = self.arc_tolerance(a.radius_mm);
         if difference_mm.is_nan() || difference_mm > tolerance_mm {
