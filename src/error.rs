@@ -26,7 +26,7 @@ pub enum Error {
         error: gcode::Error,
     },
     /// Lenient reading found so many errors that the input is not G-code.
-    #[error("{source_name}: not G-code: {errors} of the first {lines} line(s) are errors ({reason}); first: {first}")]
+    #[error("{source_name}: this is not G-code: {errors} of {lines} line(s) read are errors ({reason}); first: {first}")]
     NotGcode {
         source_name: String,
         lines: u64,

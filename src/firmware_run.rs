@@ -74,12 +74,21 @@ pub fn drive<R: BufRead, S: EventSink>(
     let mut moves = 0u64;
     let name = &settings.source_name;
     let mut error = None;
+    let mut early_check_done = false;
     let mut sink = TimeLimit {
         inner: sink,
         max_end_s: settings.max_simulated_s,
         exceeded: None,
     };
-    for item in reader.by_ref() {
+    while let Some(item) = reader.next() {
+        // Binary junk read leniently: refuse it once the first lines are in (not after a run).
+        if !early_check_done && reader.lines() >= 100 {
+            early_check_done = true;
+            if !reader.looks_like_gcode() {
+                error = Some(not_gcode(&reader, name));
+                break;
+            }
+        }
         let mut command = match item {
             Ok(c) => c,
             Err(e) => {
@@ -113,6 +122,9 @@ pub fn drive<R: BufRead, S: EventSink>(
     if let Some(e) = reader.take_io_error() {
         error = Some(Error::io("cannot read", name.as_str(), e));
     }
+    if error.is_none() && !reader.looks_like_gcode() {
+        error = Some(not_gcode(&reader, name));
+    }
     let stats = if error.is_none() && sink.exceeded.is_none() {
         firmware.finish(&mut sink)
     } else {
@@ -132,6 +144,21 @@ pub fn drive<R: BufRead, S: EventSink>(
         lines: reader.lines(),
         diagnostics: DiagnosticsReport::from_reader(&reader, name),
         error,
+    }
+}
+
+/// The error for input that lenient reading found to be no G-code.
+fn not_gcode<R: BufRead>(reader: &CommandReader<R>, name: &str) -> Error {
+    let d = reader.diagnostics();
+    Error::NotGcode {
+        source_name: name.to_string(),
+        lines: u64::from(reader.lines()),
+        errors: d.errors,
+        reason: "more than 10 % of the lines, or all of the first 100, are errors",
+        first: d
+            .error_examples
+            .first()
+            .map_or_else(String::new, |e| e.to_string()),
     }
 }
 

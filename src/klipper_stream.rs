@@ -59,7 +59,8 @@ impl KlipperStream {
     pub fn open(dictionary: &Path, printer_cfg: &Path) -> Result<KlipperStream, Error> {
         let dict = Dictionary::from_path(dictionary).map_err(|e| input_error(dictionary, e))?;
         let cfg = PrinterConfig::from_path(printer_cfg).map_err(|e| input_error(printer_cfg, e))?;
-        let steppers = StepperMap::from_config(&cfg, &dict).map_err(|e| input_error(printer_cfg, e))?;
+        let steppers =
+            StepperMap::from_config(&cfg, &dict).map_err(|e| input_error(printer_cfg, e))?;
         Ok(KlipperStream {
             dictionary: dict,
             steppers,
@@ -72,7 +73,12 @@ impl KlipperStream {
         self.dictionary
             .clock_freq_hz()
             .filter(|f| *f > 0.0 && f.fract() == 0.0)
-            .ok_or_else(|| input_error(&self.dictionary_path, "the data dictionary has no CLOCK_FREQ"))
+            .ok_or_else(|| {
+                input_error(
+                    &self.dictionary_path,
+                    "the data dictionary has no CLOCK_FREQ",
+                )
+            })
     }
 
     /// Decode `serial` in constant memory, calling `step(stepper, clock, dir)` for every step
@@ -93,7 +99,7 @@ impl KlipperStream {
             .map_err(|e| input_error(&self.dictionary_path, e))?;
         let mut steps = TimeOrderedSteps::new(decoder);
         let (mut first, mut last) = (None, None);
-        let mut unnamed = String::new();
+        let mut unnamed;
         let mut write_error = None;
         while let Some(ev) = steps.next() {
             let ev = ev.map_err(|e| input_error(serial, e))?;
@@ -143,7 +149,9 @@ impl KlipperStream {
         let clock_hz = self.clock_hz()? as u64;
         let mut writer = klipper_mcu::TraceWriter::new(&mut *out, clock_hz)
             .map_err(|e| Error::io("cannot write", "the step CSV", e))?;
-        let summary = self.for_each_step(serial, |name, clock, dir| writer.write_step(name, clock, dir))?;
+        let summary = self.for_each_step(serial, |name, clock, dir| {
+            writer.write_step(name, clock, dir)
+        })?;
         writer
             .finish()
             .map_err(|e| Error::io("cannot write", "the step CSV", e))?;

@@ -155,7 +155,7 @@ impl<T> StrideBuffer<T> {
     }
 
     pub fn push(&mut self, item: T) {
-        if self.seen % self.stride == 0 {
+        if self.seen.is_multiple_of(self.stride) {
             self.items.push(item);
             if self.items.len() >= self.capacity {
                 let mut i = 0;

@@ -35,7 +35,7 @@ fn check_run(
         let got = steps
             .next()
             .map(|r| r.unwrap_or_else(|e| panic!("{serial}: {e}")));
-        let got = got.filter(|ev| cut.map_or(true, |c| ev.clock <= c));
+        let got = got.filter(|ev| cut.is_none_or(|c| ev.clock <= c));
         match got {
             Some(ev) => {
                 let name = steps

@@ -99,6 +99,20 @@ fn inspect(input: Box<dyn BufRead>, options: Options, name: &str) -> anyhow::Res
             }
         }
     }
+    if !reader.looks_like_gcode() {
+        let d = reader.diagnostics();
+        return Err(stepflex::Error::NotGcode {
+            source_name: name.to_string(),
+            lines: u64::from(reader.lines()),
+            errors: d.errors,
+            reason: "more than 10 % of the lines, or all of the first 100, are errors",
+            first: d
+                .error_examples
+                .first()
+                .map_or_else(String::new, |e| e.to_string()),
+        }
+        .into());
+    }
     Ok(Inspection {
         summary,
         diagnostics: reader.diagnostics().clone(),
@@ -201,7 +215,7 @@ fn write_text(out: &mut impl Write, name: &str, i: &Inspection) -> io::Result<()
     let listed: Vec<String> = codes
         .iter()
         .take(12)
-        .map(|(k, n)| format!("{k} {n}"))
+        .map(|(k, n)| format!("{} {n}", gcode::display_escaped(&k.to_string())))
         .collect();
     let more = if codes.len() > 12 {
         format!(", … ({} codes)", codes.len())
@@ -239,11 +253,27 @@ fn write_text(out: &mut impl Write, name: &str, i: &Inspection) -> io::Result<()
     if s.features.keys().any(|k| !k.is_empty()) {
         writeln!(out, "features")?;
         for (name, t) in &s.features {
-            let name = if name.is_empty() { "(untagged)" } else { name };
+            // Names come from the file: control characters are escaped, never sent raw.
+            let name = if name.is_empty() {
+                "(untagged)".to_string()
+            } else {
+                gcode::display_escaped(name).to_string()
+            };
             writeln!(
                 out,
                 "  {name:<24} {:>8} moves {:>12.1} mm {:>10.2} mm E",
                 t.moves, t.length_mm, t.e_mm
+            )?;
+        }
+        let beyond = &s.feature_names_beyond_cap;
+        if beyond.names > 0 {
+            writeln!(
+                out,
+                "  … and {}{} more feature names ({} moves), beyond the first {}",
+                beyond.names,
+                if beyond.saturated { "+" } else { "" },
+                s.features_beyond_cap.moves,
+                gcode::MAX_NAMES
             )?;
         }
     }

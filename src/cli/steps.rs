@@ -16,6 +16,7 @@ use clap::Args;
 use firmware_sim::{EventSink, RunStats, StepEvent, Ticks};
 use stepflex::cosim::DiagnosticsReport;
 use stepflex::firmware_run::{drive, DriverSettings};
+use stepflex::klipper_stream::KlipperStream;
 use stepflex::output_dir::AtomicFile;
 use stepflex::Input;
 
@@ -24,8 +25,18 @@ use super::usage;
 
 #[derive(Debug, Args)]
 pub struct StepsArgs {
-    /// G-code file to run (`-` for standard input).
-    pub file: PathBuf,
+    /// G-code file to run (`-` for standard input); not needed with --klipper-serial.
+    #[arg(required_unless_present = "klipper_serial")]
+    pub file: Option<PathBuf>,
+    /// Take the steps from Klipper's own MCU stream instead of a firmware dialect: a
+    /// `.serial` file written by `klippy.py printer.cfg -i FILE -o OUT.serial -d klipper.dict`
+    /// (needs --klipper-dict and `--machine printer.cfg`). The CSV is Klipper's trace format,
+    /// `stepper,time_s,dir`.
+    #[arg(long, requires = "klipper_dict", value_name = "OUT.serial")]
+    pub klipper_serial: Option<PathBuf>,
+    /// The MCU data dictionary the serial file was written with.
+    #[arg(long, value_name = "klipper.dict")]
+    pub klipper_dict: Option<PathBuf>,
     #[command(flatten)]
     pub machine: MachineArgs,
     #[command(flatten)]
@@ -42,13 +53,19 @@ pub struct StepsArgs {
 }
 
 pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
+    if let (Some(serial), Some(dict)) = (&args.klipper_serial, &args.klipper_dict) {
+        return klipper_serial(&args, serial, dict);
+    }
+    let Some(file) = args.file.clone() else {
+        return Err(usage!("give a G-code file (or --klipper-serial)"));
+    };
     let machine = args.machine.load()?;
     let config = machine.firmware_config();
-    let input = Input::open(&args.file)?;
+    let input = Input::open(&file)?;
     let name = input.name().to_string();
     let csv_to_stdout = args.out.as_deref() == Some(Path::new("-"));
     if let Some(out) = args.out.as_deref().filter(|_| !csv_to_stdout) {
-        refuse_overwriting_input(out, &args.file)?;
+        refuse_overwriting_input(out, &file)?;
     }
     let mut atomic: Option<AtomicFile> = None;
     let writer: Option<Box<dyn Write>> = match &args.out {
@@ -120,6 +137,77 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
         writeln!(out, "{}", summary.json())?;
     } else {
         summary.write_text(&mut out)?;
+    }
+    out.flush()?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `steps --klipper-serial`: Klipper's own steps, decoded, to the CSV and the summary.
+fn klipper_serial(args: &StepsArgs, serial: &Path, dict: &Path) -> anyhow::Result<ExitCode> {
+    let cfg = Path::new(&args.machine.name);
+    if cfg.extension().is_none_or(|e| e != "cfg") {
+        return Err(usage!(
+            "--klipper-serial needs the printer's Klipper config as --machine printer.cfg (got '{}')",
+            args.machine.name
+        ));
+    }
+    let stream = KlipperStream::open(dict, cfg)?;
+    let started = Instant::now();
+    let csv_to_stdout = args.out.as_deref() == Some(Path::new("-"));
+    let summary = match args.out.as_deref() {
+        None => stream.for_each_step(serial, |_, _, _| Ok(()))?,
+        Some(_) if csv_to_stdout => {
+            let mut out = BufWriter::with_capacity(1 << 20, io::stdout().lock());
+            stream.write_trace(serial, &mut out)?
+        }
+        Some(p) => {
+            refuse_overwriting_input(p, serial)?;
+            let mut file = AtomicFile::create(p)?;
+            let summary = {
+                let mut out = BufWriter::with_capacity(1 << 20, &mut file);
+                let s = stream.write_trace(serial, &mut out)?;
+                out.flush().map_err(|e| out_error(&args.out, e))?;
+                s
+            };
+            file.commit()?;
+            summary
+        }
+    };
+    let wall_s = started.elapsed().as_secs_f64();
+    let mut out: Box<dyn Write> = if csv_to_stdout {
+        Box::new(io::stderr().lock())
+    } else {
+        Box::new(io::stdout().lock())
+    };
+    if args.json {
+        let mut v = serde_json::to_value(&summary)?;
+        v["source"] = "klipper-serial".into();
+        v["machine"] = args.machine.name.clone().into();
+        v["wall_s"] = wall_s.into();
+        writeln!(out, "{v}")?;
+    } else {
+        writeln!(out, "steps from Klipper's MCU stream {}", summary.serial)?;
+        writeln!(
+            out,
+            "dictionary:         {} (version {}, MCU clock {} Hz)",
+            summary.dictionary, summary.dictionary_version, summary.clock_hz
+        )?;
+        writeln!(out, "machine:            {}", args.machine.name)?;
+        for t in &summary.steps {
+            writeln!(
+                out,
+                "  {:<18} total {:>10}  net {:>10}",
+                t.stepper, t.total, t.net
+            )?;
+        }
+        if let (Some(a), Some(b)) = (summary.first_step_s, summary.last_step_s) {
+            writeln!(
+                out,
+                "steps from {a:.8} s to {b:.8} s ({} in all)",
+                summary.steps_total
+            )?;
+        }
+        writeln!(out, "wall time:          {wall_s:.3} s")?;
     }
     out.flush()?;
     Ok(ExitCode::SUCCESS)

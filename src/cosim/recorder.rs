@@ -115,7 +115,7 @@ impl Recorder {
             line: s.line,
             depositing: s.depositing,
         });
-        if self.samples % self.trace_every == 0 && self.trace.is_some() {
+        if self.samples.is_multiple_of(self.trace_every) && self.trace.is_some() {
             self.write_trace_row(s)?;
         }
         self.samples += 1;
@@ -132,7 +132,7 @@ impl Recorder {
     pub fn finish(mut self) -> crate::Result<ComparisonOutput> {
         if self.trace.is_some() {
             if let Some(last) = self.last {
-                if (self.samples - 1) % self.trace_every != 0 {
+                if !(self.samples - 1).is_multiple_of(self.trace_every) {
                     self.write_trace_row(&last)?;
                 }
             }

@@ -33,7 +33,7 @@ impl<'w> Params<'w> {
         let mut best = self.own.iter().rev().find(|w| w.letter == letter);
         for run in &self.extra {
             if let Some(w) = run.iter().rev().find(|w| w.letter == letter) {
-                if best.map_or(true, |b| w.column > b.column) {
+                if best.is_none_or(|b| w.column > b.column) {
                     best = Some(w);
                 }
             }
@@ -71,7 +71,7 @@ impl<'w> Params<'w> {
             .chain(self.extra.iter().flat_map(|run| run.iter()))
         {
             let bit = 1u32 << (w.letter.wrapping_sub(b'A') & 31);
-            if seen & bit != 0 && first.map_or(true, |f| w.column < f.column) {
+            if seen & bit != 0 && first.is_none_or(|f| w.column < f.column) {
                 first = Some(w);
             }
             seen |= bit;
