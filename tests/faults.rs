@@ -59,14 +59,33 @@ fn a_failing_trace_stops_every_stage() {
 /// 2 and names the limit, instead of simulating for hours.
 #[test]
 fn unbounded_simulated_time_is_refused_at_its_line() {
+    let many_e: Vec<u8> = b"G21\nG91\n"
+        .iter()
+        .copied()
+        .chain(b"G1 E100000 F60000\n".repeat(2000))
+        .collect();
     let programs: &[&[u8]] = &[
         b"G4 S1000000\n",
         b"G21\nG90\nG1 X20 Y20 F600\nG1 X160 E.1 F0.0001\n",
         b"G21\nG90\nM220 S0.000000001\nG1 X50 Y50 F600\n",
+        b"G21\nG90\nSET_VELOCITY_LIMIT VELOCITY=0.0000000001\nG1 X50 Y50 F600\n",
+        b"G21\nG90\nM204 S0.000000001\nG1 X50 Y50 F600\n",
+        &many_e,
+        b"G21\nG90\nG1 X155 E-1000000000 F600\n",
+        // Ticks past 2^62 used to overflow the step merge key and lose steps.
+        b"G1 X3 E1 F0.00000000001\n",
     ];
     for program in programs {
         let started = Instant::now();
-        let out = with_stdin(&["run", "-", "--quiet"], program);
+        let machine = if program.starts_with(b"G21\nG90\nM204") {
+            // Acceleration matters only with trapezoids.
+            vec!["--set", "firmware.acceleration=500"]
+        } else {
+            Vec::new()
+        };
+        let mut args = vec!["run", "-", "--quiet"];
+        args.extend(&machine);
+        let out = with_stdin(&args, program);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
         assert!(err.contains("--max-sim-time"), "{err}");
@@ -422,4 +441,29 @@ fn profile_errors_are_one_line_and_helpful() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(err.contains("line ") && err.contains("\"none\""), "{err}");
+}
+
+/// Lenient reading has a ceiling: binary junk, or a file mostly in error, is refused (exit 2)
+/// instead of simulated as "0 moves, exit 0".
+#[test]
+fn junk_is_not_gcode() {
+    for sub in ["steps", "run", "inspect"] {
+        let out = stepflex().args([sub, "/bin/ls"]).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{sub}: {err}");
+        assert!(err.contains("not G-code"), "{sub}: {err}");
+    }
+    // 434 of 509 lines in error.
+    let mut program = String::from("G21\nG90\nG1 X10 Y10 F600\n");
+    for i in 0..509 {
+        if i < 434 {
+            program.push_str("G1 X1 Q5\n");
+        } else {
+            program.push_str("G1 X12 Y12\n");
+        }
+    }
+    let out = with_stdin(&["run", "-", "--quiet", "--ideal"], program.as_bytes());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("not G-code"), "{err}");
 }

@@ -47,7 +47,7 @@ pub enum PlantError {
         state: Vec<f64>,
     },
     /// A matrix that must be positive definite is not (bad masses or supports).
-    #[error("matrix `{what}` is not positive definite")]
+    #[error("the {what} matrix is not positive definite: a mass, stiffness or damping value is out of scale (machine profile keys beams.*, support.k_n_per_m, support.beta_s, head.mass_kg, head.izz_kg_m2, damping.*)")]
     NotPositiveDefinite {
         /// Which matrix.
         what: &'static str,
