@@ -166,7 +166,7 @@ impl<const N: usize> Firmware<N> {
                     }
                 }
             }
-            CommandKind::Dwell { duration_s } => {
+            CommandKind::Dwell { duration_s, .. } => {
                 self.flush(sink);
                 self.stats.dwells += 1;
                 let duration_s = duration_s.max(0.0);

@@ -14,11 +14,13 @@
 
 pub mod arcs;
 pub mod config;
+pub mod dialect;
 pub mod error;
 pub mod events;
 pub mod firmware;
 pub mod junction;
 pub mod kinematics;
+pub mod klipper;
 mod math;
 pub mod pins;
 pub mod planner;
@@ -28,12 +30,14 @@ pub mod trapezoid;
 
 pub use arcs::ArcChords;
 pub use config::{AccelerationMode, AxisConfig, CornerModel, MachineConfig, TravelLimitPolicy};
+pub use dialect::{Dialect, DialectConfig, DialectFirmware, MotionFirmware};
 pub use error::FirmwareError;
 #[cfg(feature = "std")]
 pub use events::RecordingSink;
 pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, StepEvent};
 pub use firmware::{Firmware, RunStats};
 pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
+pub use klipper::{KlipperConfig, KlipperFirmware};
 pub use pins::{NoPin, PinError, StepDirPins};
 pub use planner::Planner;
 pub use stepper::StepGenerator;

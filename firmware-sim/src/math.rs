@@ -26,14 +26,23 @@ mod imp {
     pub fn cos(x: f64) -> f64 {
         x.cos()
     }
+    #[inline(always)]
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        y.atan2(x)
+    }
+    #[inline(always)]
+    pub fn exp(x: f64) -> f64 {
+        x.exp()
+    }
 }
 
 #[cfg(not(feature = "std"))]
 mod imp {
-    pub use super::soft::{ceil, cos, floor, sin, sqrt};
+    pub use super::soft::{atan2, ceil, cos, exp, floor, sin, sqrt};
 }
 
-pub(crate) use imp::{ceil, cos, floor, sin, sqrt};
+#[allow(unused_imports)]
+pub(crate) use imp::{atan2, ceil, cos, exp, floor, sin, sqrt};
 
 /// Round half up: `floor(x + 0.5)`, the rule used for "nearest step" and "nearest tick".
 #[inline(always)]
@@ -108,6 +117,76 @@ pub(crate) mod soft {
     pub fn cos(x: f64) -> f64 {
         sin(x + FRAC_PI_2)
     }
+
+    /// Arc tangent on [-1, 1]: halve the angle twice (`atan x = 2 atan(x / (1 + √(1 + x²)))`),
+    /// then the series to x³¹ (|x| ≤ 0.2 there, error below 1e-17).
+    fn atan_unit(x: f64) -> f64 {
+        let mut r = x;
+        for _ in 0..2 {
+            r /= 1.0 + sqrt(1.0 + r * r);
+        }
+        let r2 = r * r;
+        let mut power = r;
+        let mut sum = 0.0;
+        let mut k = 1.0;
+        while k < 32.0 {
+            sum += power / k;
+            power *= -r2;
+            k += 2.0;
+        }
+        4.0 * sum
+    }
+
+    /// Four-quadrant arc tangent, radians in [-π, π].
+    pub fn atan2(y: f64, x: f64) -> f64 {
+        if x == 0.0 && y == 0.0 {
+            return 0.0;
+        }
+        let a = if y.abs() <= x.abs() {
+            atan_unit(y / x)
+        } else {
+            FRAC_PI_2.copysign(y) - atan_unit(x / y)
+        };
+        if x < 0.0 && y.abs() <= x.abs() {
+            if y >= 0.0 {
+                a + PI
+            } else {
+                a - PI
+            }
+        } else {
+            a
+        }
+    }
+
+    /// e^x: split x = k ln 2 + r with |r| ≤ ln2/2, the series of e^r to r²⁰, times 2^k.
+    pub fn exp(x: f64) -> f64 {
+        if x.is_nan() {
+            return x;
+        }
+        if x > 709.0 {
+            return f64::INFINITY;
+        }
+        if x < -745.0 {
+            return 0.0;
+        }
+        let k = floor(x / core::f64::consts::LN_2 + 0.5);
+        let r = x - k * core::f64::consts::LN_2;
+        let mut term = 1.0;
+        let mut sum = 1.0;
+        let mut n = 1.0;
+        while n <= 20.0 {
+            term *= r / n;
+            sum += term;
+            n += 1.0;
+        }
+        let mut scale = 1.0;
+        let (mut kk, base) = if k >= 0.0 { (k as i32, 2.0) } else { (-k as i32, 0.5) };
+        while kk > 0 {
+            scale *= base;
+            kk -= 1;
+        }
+        sum * scale
+    }
 }
 
 #[cfg(all(test, feature = "std"))]
@@ -121,6 +200,11 @@ mod tests {
             assert!((soft::sin(x) - x.sin()).abs() < 1e-14, "sin {x}");
             assert!((soft::cos(x) - x.cos()).abs() < 1e-14, "cos {x}");
             assert_eq!(soft::floor(x), x.floor());
+            assert!((soft::exp(x * 0.1) - (x * 0.1).exp()).abs() < 1e-14 * (x * 0.1).exp().max(1.0), "exp {x}");
+            for y in [-3.7, -0.4, 0.0, 0.2, 5.1] {
+                assert!((soft::atan2(y, x) - y.atan2(x)).abs() < 1e-14, "atan2 {y} {x}");
+                assert!((soft::atan2(x, y) - x.atan2(y)).abs() < 1e-14, "atan2 {x} {y}");
+            }
             assert_eq!(soft::ceil(x), x.ceil());
             let y = x.abs() * 1e3;
             assert!(

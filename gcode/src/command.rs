@@ -129,7 +129,10 @@ pub enum CommandKind {
     Move(Move),
     /// G4: wait with the machine at rest.
     Dwell {
+        /// The pause as Marlin and grbl read it: S seconds, else P milliseconds.
         duration_s: f64,
+        /// The P word as written, ms (Klipper reads only this one).
+        p_ms: Option<f64>,
     },
     /// G92: the logical position becomes `position` (axes not named keep their value); no motion.
     SetPosition {

@@ -639,7 +639,8 @@ impl Interpreter {
         match (head.letter, head.number, head.subcode) {
             (b'G', 0..=3, None) => self.motion(st, head, params, ctx),
             (b'G', 4, None) => {
-                let seconds = match (self.opt(params, b'S', ctx)?, self.opt(params, b'P', ctx)?) {
+                let p_ms = self.opt(params, b'P', ctx)?;
+                let seconds = match (self.opt(params, b'S', ctx)?, p_ms) {
                     (Some(s), _) => s,
                     (None, Some(p_ms)) => p_ms / 1000.0,
                     (None, None) => 0.0,
@@ -654,6 +655,7 @@ impl Interpreter {
                     column,
                     CommandKind::Dwell {
                         duration_s: seconds,
+                        p_ms,
                     },
                 )
             }

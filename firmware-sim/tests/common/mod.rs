@@ -97,7 +97,10 @@ impl Program {
     }
 
     pub fn dwell(&mut self, duration_s: f64) -> &mut Self {
-        self.push(CommandKind::Dwell { duration_s });
+        self.push(CommandKind::Dwell {
+            duration_s,
+            p_ms: Some(duration_s * 1000.0),
+        });
         self
     }
 
