@@ -174,7 +174,9 @@ impl StepperCursor {
             let tt = t + term.shift_s;
             let mut idx = self.seg[k];
             let mut s: &Segment = q.get(idx);
-            while idx < last && tt >= s.end_s() {
+            // Move on while this term's segment ends at or before t (in shifted time, or as
+            // seen from t after rounding the shift back), so every piece has a length.
+            while idx < last && (tt >= s.end_s() || s.end_s() - term.shift_s <= t) {
                 idx += 1;
                 s = q.get(idx);
             }
@@ -183,7 +185,7 @@ impl StepperCursor {
             let p0 = w[0] * s.start_mm[0] + w[1] * s.start_mm[1] + w[2] * s.start_mm[2] + w[3] * s.start_mm[3];
             let r = w[0] * s.axes_r[0] + w[1] * s.axes_r[1] + w[2] * s.axes_r[2] + w[3] * s.axes_r[3];
             let sigma = tt - s.start_s;
-            if idx == last && sigma >= s.duration_s {
+            if idx == last && (sigma >= s.duration_s || s.end_s() - term.shift_s <= t) {
                 // After the last segment: holding its end.
                 c[0] += p0 + r * s.distance_mm(s.duration_s);
                 continue;
