@@ -14,6 +14,11 @@ impl EventSink for Sink {
     }
     fn step_run(&mut self, t: StepEvent, ticks: &[u64]) {
         self.counts.step_run(t, ticks);
+        if self.print_blocks {
+            for k in ticks {
+                println!("S {} {} {:?} {}", t.axis.index(), k, t.direction, t.line);
+            }
+        }
     }
     fn block(&mut self, b: &PlannedBlock) {
         if self.print_blocks {

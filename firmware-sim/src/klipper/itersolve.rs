@@ -19,6 +19,10 @@
 //! (the root of c₂u² + c₁u + q₀ − L = 0 written without cancellation). Step n's position is
 //! n·step_distance from the position the stepper was last set to, as in `itersolve_set_position`;
 //! the next step up is at (n + ½)·step, the next step down at (n − ½)·step.
+//!
+//! Output passes stepcompress's step+dir+step filter: a step undone by the next one within
+//! 750 µs is dropped with it (the stepper position carries on unchanged). stepcompress's other
+//! freedom, sending a step up to min(25 µs, half the gap) early, is not modelled.
 
 use crate::klipper::trapq::{Segment, Trapq};
 use crate::math::{floor, sqrt};
@@ -98,8 +102,16 @@ pub struct StepperCursor {
     origin_mm: f64,
     hz: f64,
     last_tick: u64,
+    /// The newest step, held back until the next one shows it is not undone within
+    /// [`SDS_FILTER_S`] (stepcompress's step+dir+step filter).
+    pending: Option<(u64, i8, u32)>,
+    sds_ticks: u64,
     pub total_steps: u64,
 }
+
+/// stepcompress.c's `SDS_FILTER_TIME`: a step undone by the next one within this time is
+/// dropped together with it, s.
+pub const SDS_FILTER_S: f64 = 0.000750;
 
 impl StepperCursor {
     pub fn new(terms: &[Term], step_mm: f64, hz: f64, first_segment: u64) -> StepperCursor {
@@ -123,6 +135,8 @@ impl StepperCursor {
             origin_mm: 0.0,
             hz,
             last_tick: 0,
+            pending: None,
+            sds_ticks: (SDS_FILTER_S * hz) as u64,
             total_steps: 0,
         }
     }
@@ -138,6 +152,30 @@ impl StepperCursor {
     /// Oldest segment number still needed.
     pub fn oldest_segment(&self) -> u64 {
         self.seg[..self.term_count].iter().copied().min().unwrap_or(0)
+    }
+
+    /// Tick of the step held back by the step+dir+step filter, if any.
+    pub fn pending_tick(&self) -> Option<u64> {
+        self.pending.map(|p| p.0)
+    }
+
+    /// Hand a new step on through the step+dir+step filter: the held step goes to `buf`
+    /// (which has room) unless the new one undoes it within the filter time, in which case
+    /// both vanish; the new one is held.
+    #[inline(always)]
+    fn push_step<const B: usize>(&mut self, tick: u64, dir: i8, line: u32, buf: &mut StepBuf<B>) {
+        if let Some((pt, pd, pl)) = self.pending.take() {
+            if pd != dir && tick - pt < self.sds_ticks {
+                return;
+            }
+            let i = buf.len;
+            buf.ticks[i] = pt;
+            buf.dirs[i] = pd;
+            buf.lines[i] = pl;
+            buf.len = i + 1;
+            self.total_steps += 1;
+        }
+        self.pending = Some((tick, dir, line));
     }
 
     /// Current step position.
@@ -270,13 +308,8 @@ impl StepperCursor {
                             tick = self.last_tick;
                         }
                         self.last_tick = tick;
-                        let i = buf.len;
-                        buf.ticks[i] = tick;
-                        buf.dirs[i] = if up { 1 } else { -1 };
-                        buf.lines[i] = line;
-                        buf.len = i + 1;
+                        self.push_step(tick, if up { 1 } else { -1 }, line, buf);
                         self.steps += if up { 1 } else { -1 };
-                        self.total_steps += 1;
                         // A resumed call restarts from this step's instant.
                         self.t_s = t;
                     }
@@ -294,6 +327,22 @@ impl StepperCursor {
             }
             if t1 == f64::INFINITY {
                 break;
+            }
+        }
+        // The held step is final once nothing before `t_lim_s` undid it within the filter time.
+        if let Some((pt, pd, pl)) = self.pending {
+            let lim_tick = t_lim_s * self.hz;
+            if lim_tick >= (pt + self.sds_ticks) as f64 {
+                if buf.is_full() {
+                    return false;
+                }
+                let i = buf.len;
+                buf.ticks[i] = pt;
+                buf.dirs[i] = pd;
+                buf.lines[i] = pl;
+                buf.len = i + 1;
+                self.total_steps += 1;
+                self.pending = None;
             }
         }
         true

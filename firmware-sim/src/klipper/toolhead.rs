@@ -481,6 +481,14 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
         });
         if want_flush {
             self.process_lookahead(true, sink);
+            if !self.need_prime && self.print_time_s <= BUFFER_TIME_HIGH_S {
+                // Batch mode's one reactor turn inside the G-code stream: `_check_pause` with
+                // less than BUFFER_TIME_HIGH queued yields, the step-flush timer that the
+                // release just kicked runs, finds the step generation caught up with the queue
+                // and runs the look-ahead out (`_handle_step_flush`): a full flush, so the
+                // toolhead stops after the last queued move.
+                self.flush_lookahead(sink);
+            }
         }
         Ok(())
     }
@@ -623,7 +631,13 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                 if !done {
                     all_done = false;
                     let b = &self.bufs[i];
-                    bound = bound.min(b.ticks[b.len - 1]);
+                    if b.len > 0 {
+                        bound = bound.min(b.ticks[b.len - 1]);
+                    }
+                }
+                if let Some(p) = self.cursors[i].pending_tick() {
+                    // A held step comes before everything at or after its tick.
+                    bound = bound.min(p.saturating_sub(1));
                 }
             }
             self.emit_merged(bound, sink);
