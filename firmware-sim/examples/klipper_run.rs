@@ -1,5 +1,7 @@
 //! Run a G-code file through the Klipper dialect (default config) and print the counters.
-use firmware_sim::{CountingSink, EventSink, KlipperConfig, KlipperFirmware, PlannedBlock, StepEvent};
+use firmware_sim::{
+    CountingSink, EventSink, KlipperConfig, KlipperFirmware, PlannedBlock, StepEvent,
+};
 
 /// Counts steps; prints each block when `BLOCKS` is set.
 #[derive(Default)]
@@ -28,14 +30,19 @@ impl EventSink for Sink {
 }
 
 fn main() {
-    let path = std::env::args().nth(1).expect("usage: klipper_run FILE.gcode");
+    let path = std::env::args()
+        .nth(1)
+        .expect("usage: klipper_run FILE.gcode");
     let text = std::fs::read(&path).unwrap();
     std::thread::Builder::new()
         .stack_size(256 << 20)
         .spawn(move || {
             let mut fw: Box<KlipperFirmware> =
                 Box::new(KlipperFirmware::new(KlipperConfig::cartesian_default()));
-            let mut sink = Sink { print_blocks: std::env::var_os("BLOCKS").is_some(), ..Sink::default() };
+            let mut sink = Sink {
+                print_blocks: std::env::var_os("BLOCKS").is_some(),
+                ..Sink::default()
+            };
             let t = std::time::Instant::now();
             for c in gcode::CommandReader::new(&text[..], gcode::Options::default()).flatten() {
                 if std::env::var_os("TRACE").is_some() {

@@ -18,8 +18,11 @@ pub trait MotionFirmware {
     /// Frequency of the ticks its step events carry, Hz.
     fn timer_hz(&self) -> u32;
     /// Execute one interpreted command.
-    fn process<S: EventSink>(&mut self, command: &Command, sink: &mut S)
-        -> Result<(), FirmwareError>;
+    fn process<S: EventSink>(
+        &mut self,
+        command: &Command,
+        sink: &mut S,
+    ) -> Result<(), FirmwareError>;
     /// End of program: run everything queued and return the counters.
     fn finish<S: EventSink>(&mut self, sink: &mut S) -> RunStats;
     /// Counters so far.

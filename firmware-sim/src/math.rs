@@ -180,7 +180,11 @@ pub(crate) mod soft {
             n += 1.0;
         }
         let mut scale = 1.0;
-        let (mut kk, base) = if k >= 0.0 { (k as i32, 2.0) } else { (-k as i32, 0.5) };
+        let (mut kk, base) = if k >= 0.0 {
+            (k as i32, 2.0)
+        } else {
+            (-k as i32, 0.5)
+        };
         while kk > 0 {
             scale *= base;
             kk -= 1;
@@ -200,10 +204,19 @@ mod tests {
             assert!((soft::sin(x) - x.sin()).abs() < 1e-14, "sin {x}");
             assert!((soft::cos(x) - x.cos()).abs() < 1e-14, "cos {x}");
             assert_eq!(soft::floor(x), x.floor());
-            assert!((soft::exp(x * 0.1) - (x * 0.1).exp()).abs() < 1e-14 * (x * 0.1).exp().max(1.0), "exp {x}");
+            assert!(
+                (soft::exp(x * 0.1) - (x * 0.1).exp()).abs() < 1e-14 * (x * 0.1).exp().max(1.0),
+                "exp {x}"
+            );
             for y in [-3.7, -0.4, 0.0, 0.2, 5.1] {
-                assert!((soft::atan2(y, x) - y.atan2(x)).abs() < 1e-14, "atan2 {y} {x}");
-                assert!((soft::atan2(x, y) - x.atan2(y)).abs() < 1e-14, "atan2 {x} {y}");
+                assert!(
+                    (soft::atan2(y, x) - y.atan2(x)).abs() < 1e-14,
+                    "atan2 {y} {x}"
+                );
+                assert!(
+                    (soft::atan2(x, y) - x.atan2(y)).abs() < 1e-14,
+                    "atan2 {x} {y}"
+                );
             }
             assert_eq!(soft::ceil(x), x.ceil());
             let y = x.abs() * 1e3;

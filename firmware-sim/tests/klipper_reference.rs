@@ -40,25 +40,40 @@ fn check_run(
             c.direction_mismatches, t.within_30us, t.beyond_100us, t.worst_us, t.worst_line
         );
         if (c.ours as i64 - c.theirs as i64).abs() > 2 {
-            failures.push(format!("{name} {}: total {} vs {}", STEPPERS[i], c.ours, c.theirs));
+            failures.push(format!(
+                "{name} {}: total {} vs {}",
+                STEPPERS[i], c.ours, c.theirs
+            ));
         }
         if c.direction_mismatches > 0 {
-            failures.push(format!("{name} {}: {} direction mismatches", STEPPERS[i], c.direction_mismatches));
+            failures.push(format!(
+                "{name} {}: {} direction mismatches",
+                STEPPERS[i], c.direction_mismatches
+            ));
         }
         if t.within_30us < 0.999 || t.beyond_100us > 0 {
             failures.push(format!(
                 "{name} {}: {:.4} % within 30 µs, {} beyond 100 µs, worst {:.1} µs at line {}",
-                STEPPERS[i], 100.0 * t.within_30us, t.beyond_100us, t.worst_us, t.worst_line
+                STEPPERS[i],
+                100.0 * t.within_30us,
+                t.beyond_100us,
+                t.worst_us,
+                t.worst_line
             ));
         }
     }
     if ours.order_violations > 0 {
-        failures.push(format!("{name}: {} steps out of tick order", ours.order_violations));
+        failures.push(format!(
+            "{name}: {} steps out of tick order",
+            ours.order_violations
+        ));
     }
     if let Some((ours_s, theirs_s)) = print_time {
         println!("  print time {ours_s:.4} s, Klipper {theirs_s:.3} s");
         if ((ours_s - theirs_s) / theirs_s).abs() > 0.001 {
-            failures.push(format!("{name}: print time {ours_s:.4} s vs {theirs_s:.3} s"));
+            failures.push(format!(
+                "{name}: print time {ours_s:.4} s vs {theirs_s:.3} s"
+            ));
         }
     }
     Run {
@@ -88,9 +103,15 @@ fn klipper_synthetic_programs_match_klipper_step_by_step() {
             let config = reference_config(&dir, cfg);
             let text = std::fs::read(dir.join(format!("programs/{program}.gcode"))).unwrap();
             let theirs = read_trace(&dir.join(r["trace"].as_str().unwrap()), u64::MAX);
-            let (ours, stats, _) = run_klipper(text, config, f64::INFINITY, StepRecorder::default());
+            let (ours, stats, _) =
+                run_klipper(text, config, f64::INFINITY, StepRecorder::default());
             let pt = r["print_time_s"].as_f64().unwrap();
-            runs.push(check_run(&name, &ours, &theirs, Some((stats.print_time_s, pt))));
+            runs.push(check_run(
+                &name,
+                &ours,
+                &theirs,
+                Some((stats.print_time_s, pt)),
+            ));
         }
     }
     let failures: Vec<String> = runs.iter().flat_map(|r| r.failures.clone()).collect();
@@ -121,5 +142,10 @@ fn klipper_prusaslicer_first_2000_moves_match_klipper_step_by_step() {
         s.retain(|s| s.tick <= cut);
     }
     let run = check_run("prusaslicer first 2000 moves", &ours, &theirs, None);
-    assert!(run.failures.is_empty(), "{}: {}", run.name, run.failures.join("\n"));
+    assert!(
+        run.failures.is_empty(),
+        "{}: {}",
+        run.name,
+        run.failures.join("\n")
+    );
 }

@@ -35,7 +35,11 @@ fn shaper_pulses_match_klippers_table() {
         let s = Shaper::new(ty, f, 0.1);
         assert_eq!(s.pulses.len(), 3);
         for i in 0..3 {
-            assert!(close(s.pulses[i].a, a[i], 1e-6), "{ty:?} A{i} {}", s.pulses[i].a);
+            assert!(
+                close(s.pulses[i].a, a[i], 1e-6),
+                "{ty:?} A{i} {}",
+                s.pulses[i].a
+            );
             assert!(close(s.pulses[i].t_s * 1e3, t_ms[i], 1e-6), "{ty:?} T{i}");
         }
         assert!(close(s.amplitude_sum(), sum, 1e-6));
@@ -104,7 +108,11 @@ fn junction_speed_at_a_square_corner_is_the_square_corner_velocity() {
     // 0.01 mm one: 15 < 25 binds.
     let mut c = Move::new([10.0, 0.0, 0.0, 0.0], [10.0, 0.01, 0.0, 0.0], 100.0, &l).unwrap();
     c.calc_junction(&a, c.max_cruise_v2);
-    assert!(close(c.max_start_v2, 0.25 * 2.0 * 0.01 * 3000.0, 1e-9), "{}", c.max_start_v2);
+    assert!(
+        close(c.max_start_v2, 0.25 * 2.0 * 0.01 * 3000.0, 1e-9),
+        "{}",
+        c.max_start_v2
+    );
 }
 
 /// The extruder's junction limit on a straight line: E per mm changing by 0.05 allows

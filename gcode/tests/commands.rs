@@ -100,8 +100,20 @@ fn relative_arcs_under_g91() {
 
 #[test]
 fn dwell_in_ms_and_s() {
-    assert_eq!(kinds("G4 P500\n"), [CommandKind::Dwell { duration_s: 0.5, p_ms: Some(500.0) }]);
-    assert_eq!(kinds("G4 S2\n"), [CommandKind::Dwell { duration_s: 2.0, p_ms: None }]);
+    assert_eq!(
+        kinds("G4 P500\n"),
+        [CommandKind::Dwell {
+            duration_s: 0.5,
+            p_ms: Some(500.0)
+        }]
+    );
+    assert_eq!(
+        kinds("G4 S2\n"),
+        [CommandKind::Dwell {
+            duration_s: 2.0,
+            p_ms: None
+        }]
+    );
 }
 
 #[test]

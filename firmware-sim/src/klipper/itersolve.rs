@@ -151,7 +151,11 @@ impl StepperCursor {
 
     /// Oldest segment number still needed.
     pub fn oldest_segment(&self) -> u64 {
-        self.seg[..self.term_count].iter().copied().min().unwrap_or(0)
+        self.seg[..self.term_count]
+            .iter()
+            .copied()
+            .min()
+            .unwrap_or(0)
     }
 
     /// Tick of the step held back by the step+dir+step filter, if any.
@@ -220,8 +224,12 @@ impl StepperCursor {
             }
             self.seg[k] = idx;
             let w = &term.weights;
-            let p0 = w[0] * s.start_mm[0] + w[1] * s.start_mm[1] + w[2] * s.start_mm[2] + w[3] * s.start_mm[3];
-            let r = w[0] * s.axes_r[0] + w[1] * s.axes_r[1] + w[2] * s.axes_r[2] + w[3] * s.axes_r[3];
+            let p0 = w[0] * s.start_mm[0]
+                + w[1] * s.start_mm[1]
+                + w[2] * s.start_mm[2]
+                + w[3] * s.start_mm[3];
+            let r =
+                w[0] * s.axes_r[0] + w[1] * s.axes_r[1] + w[2] * s.axes_r[2] + w[3] * s.axes_r[3];
             let sigma = tt - s.start_s;
             if idx == last && (sigma >= s.duration_s || s.end_s() - term.shift_s <= t) {
                 // After the last segment: holding its end.

@@ -89,7 +89,8 @@ impl Move {
             axes_d[i] = end_mm[i] - start_mm[i];
         }
         let mut end = end_mm;
-        let mut move_d = sqrt(axes_d[0] * axes_d[0] + axes_d[1] * axes_d[1] + axes_d[2] * axes_d[2]);
+        let mut move_d =
+            sqrt(axes_d[0] * axes_d[0] + axes_d[1] * axes_d[1] + axes_d[2] * axes_d[2]);
         let mut accel = limits.max_accel_mm_s2;
         let mut velocity = speed_mm_s.min(limits.max_velocity_mm_s);
         let mut is_kinematic = true;
@@ -110,7 +111,12 @@ impl Move {
             return None;
         }
         let inv = 1.0 / move_d;
-        let axes_r = [axes_d[0] * inv, axes_d[1] * inv, axes_d[2] * inv, axes_d[3] * inv];
+        let axes_r = [
+            axes_d[0] * inv,
+            axes_d[1] * inv,
+            axes_d[2] * inv,
+            axes_d[3] * inv,
+        ];
         Some(Move {
             line: 0,
             kind: MoveKind::Travel,

@@ -645,7 +645,12 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                 break;
             }
         }
-        let oldest = self.cursors.iter().map(|c| c.oldest_segment()).min().unwrap_or(0);
+        let oldest = self
+            .cursors
+            .iter()
+            .map(|c| c.oldest_segment())
+            .min()
+            .unwrap_or(0);
         self.trapq.free_before(oldest);
     }
 

@@ -22,7 +22,11 @@ pub fn data_dir(var: &str, fallback: &str) -> Option<PathBuf> {
             } else {
                 p
             };
-            assert!(p.is_dir(), "{var} is set to {} but that folder is missing", p.display());
+            assert!(
+                p.is_dir(),
+                "{var} is set to {} but that folder is missing",
+                p.display()
+            );
             Some(p)
         }
         None => {
@@ -71,7 +75,9 @@ pub fn reference_config(klipper_dir: &Path, name: &str) -> KlipperConfig {
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let cfg = parse_cfg(&text);
     let get = |s: &str, k: &str| -> Option<f64> {
-        cfg.get(s).and_then(|m| m.get(k)).map(|v| v.parse().unwrap())
+        cfg.get(s)
+            .and_then(|m| m.get(k))
+            .map(|v| v.parse().unwrap())
     };
     let req = |s: &str, k: &str| get(s, k).unwrap_or_else(|| panic!("{name}: [{s}] {k}"));
     let stepper = |s: &str| {
@@ -118,7 +124,11 @@ pub fn reference_config(klipper_dir: &Path, name: &str) -> KlipperConfig {
         minimum_cruise_ratio: get("printer", "minimum_cruise_ratio").unwrap_or(0.5),
         max_z_velocity_mm_s: get("printer", "max_z_velocity").unwrap_or(max_velocity),
         max_z_accel_mm_s2: get("printer", "max_z_accel").unwrap_or(max_accel),
-        steppers: [stepper("stepper_x"), stepper("stepper_y"), stepper("stepper_z")],
+        steppers: [
+            stepper("stepper_x"),
+            stepper("stepper_y"),
+            stepper("stepper_z"),
+        ],
         extruder: KlipperExtruder {
             step_distance_mm: req(e, "rotation_distance")
                 / (get(e, "full_steps_per_rotation").unwrap_or(200.0) * req(e, "microsteps")),
