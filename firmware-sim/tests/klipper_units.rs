@@ -131,17 +131,34 @@ fn junction_speed_on_a_straight_line_with_an_e_ratio_change_is_the_extruder_limi
 /// chord, an r = 20 full circle (125.66 mm) is 125, a helix adds its Z in quadrature.
 #[test]
 fn arc_segment_counts() {
-    let half = KlipperArc::new([0.5, 0.0, 0.0], [-0.5, 0.0, 0.0], [0.0, 0.0], false, 1.0);
+    let half = KlipperArc::new([0.5, 0.0, 0.0], [-0.5, 0.0, 0.0], [-0.5, 0.0], false, 1.0);
     assert_eq!(half.segments, 1);
     assert_eq!(half.point(1), [-0.5, 0.0, 0.0]);
-    let full = KlipperArc::new([20.0, 0.0, 0.0], [20.0, 0.0, 0.0], [0.0, 0.0], true, 1.0);
+    let full = KlipperArc::new([20.0, 0.0, 0.0], [20.0, 0.0, 0.0], [-20.0, 0.0], true, 1.0);
     assert_eq!(full.segments, 125);
     let p = full.point(1);
     let theta = -2.0 * std::f64::consts::PI / 125.0;
     assert!(close(p[0], 20.0 * theta.cos(), 1e-12) && close(p[1], 20.0 * theta.sin(), 1e-12));
-    let helix = KlipperArc::new([20.0, 0.0, 0.0], [20.0, 0.0, 100.0], [0.0, 0.0], false, 1.0);
+    let helix = KlipperArc::new(
+        [20.0, 0.0, 0.0],
+        [20.0, 0.0, 100.0],
+        [-20.0, 0.0],
+        false,
+        1.0,
+    );
     let l = (2.0 * std::f64::consts::PI * 20.0f64).hypot(100.0);
     assert_eq!(helix.segments, l.floor() as u32);
+    // OrcaSlicer's spiral lift `G3 Z.8 I.044 J-1.216` from (80, 80): the end's radius vector
+    // (80 − 80.044, 80 − 78.784) is not exactly −(I, J), so the swept angle is a rounding
+    // residue, not 0, and Klipper makes a single move or a near-full circle of it.
+    let off = KlipperArc::offset_from_center([80.0, 80.0], [80.0 + 0.044, 80.0 - 1.216]);
+    assert_eq!(off, [0.044, -1.216]);
+    let lift = KlipperArc::new([80.0, 80.0, 0.4], [80.0, 80.0, 0.8], off, false, 1.0);
+    assert!(
+        lift.segments == 1 || lift.segments == 7,
+        "{}",
+        lift.segments
+    );
 }
 
 /// Run G-code text through the Klipper dialect; returns the planned blocks' accelerations and

@@ -22,16 +22,25 @@ pub struct KlipperArc {
 }
 
 impl KlipperArc {
-    /// The arc from `start` to `end` (X, Y, Z, mm) around `center` (X, Y), clockwise for G2.
+    /// The arc from `start` to `end` (X, Y, Z, mm, the G-code's own coordinates) with centre
+    /// offset `offset` = (I, J) from the start, clockwise for G2.
+    ///
+    /// The arithmetic is Klipper's, operation for operation, because it decides full circles:
+    /// the end's radius vector is `end − (start + I)`, which for an end equal to the start
+    /// differs from −I by rounding, so a zero swept angle (a full circle) comes out only when
+    /// the rounding cancels; otherwise the arc is a near-zero one (a single straight move) or
+    /// a near-full circle, as in Klipper (OrcaSlicer's spiral lifts, `G3 Z.. I.. J.. P1`, go
+    /// either way).
     pub fn new(
         start: [f64; 3],
         end: [f64; 3],
-        center: [f64; 2],
+        offset: [f64; 2],
         clockwise: bool,
         resolution_mm: f64,
     ) -> KlipperArc {
-        let r_p = start[0] - center[0];
-        let r_q = start[1] - center[1];
+        let r_p = -offset[0];
+        let r_q = -offset[1];
+        let center = [start[0] - r_p, start[1] - r_q];
         let rt_a = end[0] - center[0];
         let rt_b = end[1] - center[1];
         let mut angular_travel = atan2(r_p * rt_b - r_q * rt_a, r_p * rt_a + r_q * rt_b);
@@ -62,6 +71,14 @@ impl KlipperArc {
             z_per_segment: linear_travel / segments,
             segments: segments as u32,
         }
+    }
+
+    /// The I/J words as written, from the interpreter's absolute centre: `centre − start`
+    /// rounded to 1e-9 mm, which gives back the parsed decimal (G-code writes at most a few
+    /// decimals) exactly.
+    pub fn offset_from_center(start: [f64; 2], center: [f64; 2]) -> [f64; 2] {
+        let q = |d: f64| crate::math::round_half_up(d * 1e9) / 1e9;
+        [q(center[0] - start[0]), q(center[1] - start[1])]
     }
 
     /// End point of segment `i` (1-based; the last is the programmed end), X, Y, Z mm.

@@ -271,19 +271,18 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                         ..
                     } => {
                         self.stats.arcs += 1;
-                        let from = [
-                            m.from.x_mm + self.offset_mm[0],
-                            m.from.y_mm + self.offset_mm[1],
-                            m.from.z_mm + self.offset_mm[2],
-                        ];
-                        let center = [
-                            center_x_mm + self.offset_mm[0],
-                            center_y_mm + self.offset_mm[1],
-                        ];
+                        // Klipper cuts the arc in G-code coordinates; the points are then
+                        // moved by the G92 offsets like every G1.
+                        let from = [m.from.x_mm, m.from.y_mm, m.from.z_mm];
+                        let offset = KlipperArc::offset_from_center(
+                            [from[0], from[1]],
+                            [center_x_mm, center_y_mm],
+                        );
+                        let end = [m.to.x_mm, m.to.y_mm, m.to.z_mm];
                         let arc = KlipperArc::new(
                             from,
-                            to,
-                            center,
+                            end,
+                            offset,
                             clockwise,
                             self.config.arc_resolution_mm,
                         );
@@ -291,6 +290,11 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                         for i in 1..=arc.segments {
                             self.stats.chords += 1;
                             let p = arc.point(i);
+                            let p = [
+                                p[0] + self.offset_mm[0],
+                                p[1] + self.offset_mm[1],
+                                p[2] + self.offset_mm[2],
+                            ];
                             let e = self.commanded_mm[3] + e_per_move;
                             self.toolhead_move([p[0], p[1], p[2], e], speed, line, m.kind, sink)?;
                         }
