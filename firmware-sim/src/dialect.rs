@@ -94,6 +94,8 @@ impl DialectConfig {
 
 /// The firmware of the selected dialect. Large (the Klipper queues are inline): keep it in a
 /// `Box` or on a thread with a big stack.
+// No heap in this crate, so the Klipper queues stay inline; the host boxes the whole value.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug)]
 pub enum DialectFirmware {
     Stepflex(Firmware),
