@@ -25,7 +25,7 @@
 //! freedom, sending a step up to min(25 µs, half the gap) early, is not modelled.
 
 use crate::klipper::trapq::{Segment, Trapq};
-use crate::math::{floor, sqrt};
+use crate::math::sqrt;
 
 /// Most terms of a stepper: two shaped axes of up to five impulses (corexy).
 pub const MAX_TERMS: usize = 10;
@@ -290,6 +290,7 @@ impl StepperCursor {
                         qa
                     };
                     let c1 = c[1] + 2.0 * c[2] * ua;
+                    let inv_c1 = 1.0 / c1;
                     let up = qb > qa;
                     let s = if up { 1.0 } else { -1.0 };
                     loop {
@@ -306,12 +307,22 @@ impl StepperCursor {
                             return false;
                         }
                         let dl = level - qa;
-                        let disc = (c1 * c1 + 4.0 * c[2] * dl).max(0.0);
-                        let den = c1 + s * sqrt(disc);
-                        let mut u = if den != 0.0 { 2.0 * dl / den } else { 0.0 };
+                        let mut u = if c[2] == 0.0 {
+                            // Constant speed: a line.
+                            dl * inv_c1
+                        } else {
+                            let disc = (c1 * c1 + 4.0 * c[2] * dl).max(0.0);
+                            let den = c1 + s * sqrt(disc);
+                            if den != 0.0 {
+                                2.0 * dl / den
+                            } else {
+                                0.0
+                            }
+                        };
                         u = u.clamp(0.0, ub - ua);
                         let t = t0 + ua + u;
-                        let mut tick = floor(t * self.hz) as u64;
+                        // Truncation to the clock (t ≥ 0 here: a cast is the floor).
+                        let mut tick = (t * self.hz).max(0.0) as u64;
                         if tick < self.last_tick {
                             tick = self.last_tick;
                         }

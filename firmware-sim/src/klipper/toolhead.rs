@@ -659,28 +659,35 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
     }
 
     /// Hand on the buffered steps with tick ≤ `bound`, merged in (tick, stepper) order.
+    ///
+    /// Each stepper's next step is keyed `tick·4 + stepper` (one integer compare orders by
+    /// tick, then stepper); the earliest stepper's run goes on until it reaches the key of the
+    /// earliest other one.
     fn emit_merged<S: EventSink>(&mut self, bound: u64, sink: &mut S) {
+        const NONE: u64 = u64::MAX;
+        let key = |b: &StepBuf<STEP_BUF>, i: usize| {
+            if b.read < b.len && b.ticks[b.read] <= bound {
+                (b.ticks[b.read] << 2) | i as u64
+            } else {
+                NONE
+            }
+        };
+        let mut keys: [u64; 4] = core::array::from_fn(|i| key(&self.bufs[i], i));
         loop {
-            // The earliest pending step (ties to the lower stepper), and the earliest of the
-            // other steppers: the run of the first may go on until it reaches the second.
-            let mut best = usize::MAX;
-            let mut best_key = (u64::MAX, usize::MAX);
-            let mut next_key = (u64::MAX, usize::MAX);
-            for i in 0..4 {
-                let b = &self.bufs[i];
-                if b.read < b.len {
-                    let key = (b.ticks[b.read], i);
-                    if key < best_key {
-                        next_key = best_key;
-                        best_key = key;
-                        best = i;
-                    } else if key < next_key {
-                        next_key = key;
-                    }
+            let mut best = 0;
+            for i in 1..4 {
+                if keys[i] < keys[best] {
+                    best = i;
                 }
             }
-            if best == usize::MAX || best_key.0 > bound {
+            if keys[best] == NONE {
                 return;
+            }
+            let mut next_key = NONE;
+            for i in 0..4 {
+                if i != best && keys[i] < next_key {
+                    next_key = keys[i];
+                }
             }
             let b = &mut self.bufs[best];
             let start = b.read;
@@ -688,10 +695,10 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
             let line = b.lines[start];
             let mut end = start + 1;
             while end < b.len
+                && b.ticks[end] <= bound
+                && ((b.ticks[end] << 2) | best as u64) < next_key
                 && b.dirs[end] == dir
                 && b.lines[end] == line
-                && b.ticks[end] <= bound
-                && (b.ticks[end], best) < next_key
             {
                 end += 1;
             }
@@ -707,6 +714,7 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                 line,
             };
             sink.step_run(template, &b.ticks[start..end]);
+            keys[best] = key(b, best);
         }
     }
 }
