@@ -10,6 +10,10 @@
 //! [`junction`], trapezoids in [`trapezoid`]) → [`StepGenerator`] (analytic step times, accuracy
 //! contract in [`stepper`]) → [`EventSink`] ([`PlannedBlock`], [`StepEvent`], [`DwellEvent`]);
 //! on hardware, each [`StepEvent`] drives a [`StepDirPins`].
+//!
+//! Firmware dialects: [`Firmware`] is stepflex's own; [`klipper::KlipperFirmware`] reproduces
+//! Klipper's motion step for step. Both implement [`MotionFirmware`]; [`DialectFirmware`] holds
+//! the one a [`DialectConfig`] selects.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod arcs;
