@@ -10,15 +10,21 @@
 //! [`junction`], trapezoids in [`trapezoid`]) → [`StepGenerator`] (analytic step times, accuracy
 //! contract in [`stepper`]) → [`EventSink`] ([`PlannedBlock`], [`StepEvent`], [`DwellEvent`]);
 //! on hardware, each [`StepEvent`] drives a [`StepDirPins`].
+//!
+//! Firmware dialects: [`Firmware`] is stepflex's own; [`klipper::KlipperFirmware`] reproduces
+//! Klipper's motion step for step. Both implement [`MotionFirmware`]; [`DialectFirmware`] holds
+//! the one a [`DialectConfig`] selects.
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod arcs;
 pub mod config;
+pub mod dialect;
 pub mod error;
 pub mod events;
 pub mod firmware;
 pub mod junction;
 pub mod kinematics;
+pub mod klipper;
 mod math;
 pub mod pins;
 pub mod planner;
@@ -28,12 +34,14 @@ pub mod trapezoid;
 
 pub use arcs::ArcChords;
 pub use config::{AccelerationMode, AxisConfig, CornerModel, MachineConfig, TravelLimitPolicy};
+pub use dialect::{Dialect, DialectConfig, DialectFirmware, MotionFirmware};
 pub use error::FirmwareError;
 #[cfg(feature = "std")]
 pub use events::RecordingSink;
 pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, StepEvent};
 pub use firmware::{Firmware, RunStats};
 pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
+pub use klipper::{KlipperConfig, KlipperFirmware};
 pub use pins::{NoPin, PinError, StepDirPins};
 pub use planner::Planner;
 pub use stepper::StepGenerator;

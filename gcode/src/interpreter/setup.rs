@@ -27,7 +27,8 @@ impl Interpreter {
         ctx: &mut Ctx<'_>,
     ) -> Result<(), Error> {
         let column = head.column;
-        let seconds = match (self.opt(params, b'S', ctx)?, self.opt(params, b'P', ctx)?) {
+        let p_ms = self.opt(params, b'P', ctx)?;
+        let seconds = match (self.opt(params, b'S', ctx)?, p_ms) {
             (Some(s), _) => s,
             (None, Some(p_ms)) => p_ms / 1000.0,
             (None, None) => 0.0,
@@ -42,6 +43,7 @@ impl Interpreter {
             column,
             CommandKind::Dwell {
                 duration_s: seconds,
+                p_ms,
             },
         )
     }
