@@ -7,7 +7,7 @@
 use std::io::BufRead;
 use std::ops::ControlFlow;
 
-use firmware_sim::{EventSink, Firmware, MachineConfig, RunStats};
+use firmware_sim::{DialectConfig, DialectFirmware, EventSink, MotionFirmware, RunStats};
 use gcode::{Command, CommandKind, CommandReader, MoveKind};
 
 use crate::cosim::DiagnosticsReport;
@@ -41,12 +41,20 @@ impl FirmwareRun {
 /// Longest simulated time a run may plan by default, s (7 days: no real print is longer).
 pub const DEFAULT_MAX_SIMULATED_S: f64 = 7.0 * 86_400.0;
 
+/// Longest extruder-only move accepted by default, mm. Klipper's `max_extrude_only_distance`
+/// defaults to 50 mm; stepflex allows 500 so that slicers' prime and purge moves pass, and
+/// refuses a line like `G1 E100000` (a hundred metres of filament) at once.
+pub const DEFAULT_MAX_EXTRUDE_ONLY_MM: f64 = 500.0;
+
 /// How the loop reads and changes the program.
 #[derive(Debug, Clone)]
 pub struct DriverSettings {
     /// The run stops with [`Error::LimitExceeded`] at the first block or dwell that would end
     /// after this simulated time, s; nothing of that block reaches the sink.
     pub max_simulated_s: f64,
+    /// Longest extruder-only move, mm; a longer one stops the run with
+    /// [`Error::LimitExceeded`] naming its line.
+    pub max_extrude_only_mm: f64,
     /// Lenient or strict reading, E mode when the file states none, limits.
     pub gcode: gcode::Options,
     /// Absolute feed for every deposition move, mm/s (a feed override), instead of the file's.
@@ -64,19 +72,26 @@ pub struct DriverSettings {
 /// after a stop by `before`, not after an error.
 pub fn drive<R: BufRead, S: EventSink>(
     input: R,
-    machine: &MachineConfig,
+    machine: &DialectConfig,
     settings: &DriverSettings,
     sink: &mut S,
     mut before: impl FnMut(&Command, &mut S) -> ControlFlow<()>,
 ) -> FirmwareRun {
     let mut reader = CommandReader::new(input, settings.gcode);
-    let mut firmware: Box<Firmware> = Box::new(Firmware::new(*machine));
+    // Large (the Klipper queues are inline): on the heap.
+    let mut firmware: Box<DialectFirmware> = Box::new(DialectFirmware::new(*machine));
     let mut moves = 0u64;
     let name = &settings.source_name;
     let mut error = None;
     let mut early_check_done = false;
-    let mut sink = TimeLimit {
+    let mut ordered = TimeOrdered {
         inner: sink,
+        pending: std::collections::VecDeque::new(),
+        pass_through: matches!(machine, DialectConfig::Stepflex(_)),
+        hz: f64::from(firmware.timer_hz()),
+    };
+    let mut sink = TimeLimit {
+        inner: &mut ordered,
         max_end_s: settings.max_simulated_s,
         exceeded: None,
     };
@@ -101,11 +116,25 @@ pub fn drive<R: BufRead, S: EventSink>(
         };
         if let CommandKind::Move(mv) = &mut command.kind {
             moves += 1;
+            let de = (mv.to.e_mm - mv.from.e_mm).abs();
+            let xyz_still = mv.to.x_mm == mv.from.x_mm
+                && mv.to.y_mm == mv.from.y_mm
+                && mv.to.z_mm == mv.from.z_mm;
+            if xyz_still && de > settings.max_extrude_only_mm {
+                error = Some(Error::LimitExceeded(format!(
+                    "{name}: line {}: an extruder-only move of {} mm is longer than the machine's \
+                     max_extrude_only_distance ({} mm)",
+                    command.line,
+                    crate::compact(de),
+                    settings.max_extrude_only_mm
+                )));
+                break;
+            }
             if let (Some(feed), MoveKind::Deposition) = (settings.deposition_feed_mm_s, mv.kind) {
                 mv.feed_mm_s = feed;
             }
         }
-        if before(&command, sink.inner).is_break() {
+        if before(&command, sink.inner.inner).is_break() {
             break;
         }
         if let Err(e) = firmware.process(&command, &mut sink) {
@@ -126,7 +155,9 @@ pub fn drive<R: BufRead, S: EventSink>(
         error = Some(not_gcode(&reader, name));
     }
     let stats = if error.is_none() && sink.exceeded.is_none() {
-        firmware.finish(&mut sink)
+        let stats = firmware.finish(&mut sink);
+        sink.inner.release_all();
+        stats
     } else {
         firmware.stats()
     };
@@ -144,6 +175,105 @@ pub fn drive<R: BufRead, S: EventSink>(
         lines: reader.lines(),
         diagnostics: DiagnosticsReport::from_reader(&reader, name),
         error,
+    }
+}
+
+/// Puts blocks and dwells in time order with the steps, for firmwares that release a move's
+/// block before all steps of the moves before it are out (the Klipper dialect: its look-ahead
+/// hands moves to the motion queue well ahead of step generation). A block or dwell is held
+/// until the first step at or after its start tick (or the end), so that a block at `t` still
+/// proves, as the plant assumes, that every step before `t` has been delivered.
+struct TimeOrdered<'s, S> {
+    inner: &'s mut S,
+    pending: std::collections::VecDeque<Mark>,
+    /// Forward marks at once (a firmware that already keeps the order).
+    pass_through: bool,
+    /// Tick frequency, Hz (for dwell start ticks).
+    hz: f64,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Mark {
+    Block(firmware_sim::PlannedBlock),
+    Dwell(firmware_sim::DwellEvent, u64),
+}
+
+impl Mark {
+    fn tick(&self) -> u64 {
+        match self {
+            Mark::Block(b) => b.start_tick.0,
+            Mark::Dwell(_, tick) => *tick,
+        }
+    }
+}
+
+impl<S: EventSink> TimeOrdered<'_, S> {
+    /// Deliver every held mark that starts at or before `tick`.
+    #[inline]
+    fn release_until(&mut self, tick: u64) {
+        while self.pending.front().is_some_and(|m| m.tick() <= tick) {
+            match self.pending.pop_front() {
+                Some(Mark::Block(b)) => self.inner.block(&b),
+                Some(Mark::Dwell(d, _)) => self.inner.dwell(&d),
+                None => {}
+            }
+        }
+    }
+
+    fn release_all(&mut self) {
+        self.release_until(u64::MAX);
+    }
+}
+
+impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
+    #[inline]
+    fn step(&mut self, event: firmware_sim::StepEvent) {
+        self.release_until(event.tick.0);
+        self.inner.step(event);
+    }
+    fn step_run(&mut self, template: firmware_sim::StepEvent, ticks: &[u64]) {
+        let mut rest = ticks;
+        while let Some(next) = self.pending.front().map(Mark::tick) {
+            let split = rest.partition_point(|&t| t < next);
+            if split == rest.len() {
+                break;
+            }
+            self.inner.step_run(template, &rest[..split]);
+            rest = &rest[split..];
+            self.release_until(rest[0]);
+        }
+        if !rest.is_empty() {
+            self.inner.step_run(template, rest);
+        }
+    }
+    fn block(&mut self, block: &firmware_sim::PlannedBlock) {
+        if self.pass_through {
+            self.inner.block(block);
+        } else {
+            self.pending.push_back(Mark::Block(*block));
+        }
+    }
+    fn dwell(&mut self, dwell: &firmware_sim::DwellEvent) {
+        if self.pass_through {
+            self.inner.dwell(dwell);
+            return;
+        }
+        // A dwell's start on the step ticks' grid, never before a mark held before it.
+        let tick = self
+            .pending
+            .back()
+            .map_or(0, Mark::tick)
+            .max(ticks_of(dwell.start_s, self.hz));
+        self.pending.push_back(Mark::Dwell(*dwell, tick));
+    }
+}
+
+fn ticks_of(t_s: f64, hz: f64) -> u64 {
+    let t = (t_s * hz).floor();
+    if t > 0.0 {
+        t as u64
+    } else {
+        0
     }
 }
 
@@ -232,13 +362,14 @@ pub fn firmware_only<S: EventSink>(
 ) -> Result<FirmwareRun, Error> {
     let settings = DriverSettings {
         max_simulated_s: DEFAULT_MAX_SIMULATED_S,
+        max_extrude_only_mm: DEFAULT_MAX_EXTRUDE_ONLY_MM,
         gcode,
         deposition_feed_mm_s: None,
         source_name: input.name().to_string(),
     };
     drive(
         input.into_reader(),
-        &machine.firmware_config(),
+        &machine.dialect_config(),
         &settings,
         sink,
         |_, _| ControlFlow::Continue(()),

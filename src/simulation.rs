@@ -363,15 +363,25 @@ impl<'m> Simulation<'m> {
         progress: &mut dyn FnMut(u64),
     ) -> Result<Run, Error> {
         self.check()?;
+        if let firmware_sim::DialectConfig::Klipper(k) = self.machine.dialect_config() {
+            if k.kinematics == firmware_sim::klipper::KlipperKinematics::CoreXy {
+                return Err(Error::invalid(
+                    "machine",
+                    "the plant models cartesian axes; a CoreXY machine's steps are planned \
+                     (`stepflex steps` works) but its structure is not modelled yet",
+                ));
+            }
+        }
         let profile = self.machine.profile();
         let (dt_s, dt_reason) = self.time_step_s()?;
         let (actuator_x, actuator_y) = profile.actuator_params();
         let source_name = input.name.clone();
         let opts = cosim::RunOptions {
             firmware: FirmwareStageConfig {
-                machine: profile.firmware_config(),
+                machine: self.machine.dialect_config(),
                 driver: DriverSettings {
                     max_simulated_s: self.max_simulated_s,
+                    max_extrude_only_mm: crate::firmware_run::DEFAULT_MAX_EXTRUDE_ONLY_MM,
                     gcode: self.gcode,
                     deposition_feed_mm_s: self.deposition_feed_mm_s,
                     source_name: source_name.clone(),
@@ -379,7 +389,7 @@ impl<'m> Simulation<'m> {
             },
             plant: PlantStageConfig {
                 dt_s,
-                timer_hz: u32::try_from(profile.firmware.timer_hz).unwrap_or(u32::MAX),
+                timer_hz: self.machine.timer_hz(),
                 nut_model: self.nut_model,
                 actuator_x,
                 actuator_y,

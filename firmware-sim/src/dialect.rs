@@ -67,10 +67,13 @@ impl<const LA: usize, const TQ: usize> MotionFirmware for KlipperFirmware<LA, TQ
     }
 }
 
-/// Which firmware behaviour to simulate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which firmware behaviour to simulate (`firmware.dialect` of a machine profile).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
 pub enum Dialect {
     /// stepflex's own firmware ([`Firmware`]).
+    #[default]
     Stepflex,
     /// Klipper's host and MCU ([`KlipperFirmware`]).
     Klipper,

@@ -1,7 +1,8 @@
 //! `stepflex steps FILE`: the firmware alone, every step event to CSV.
 //!
 //! Runs the G-code interpreter and the firmware as fast as they go (no plant, no pacing),
-//! writes one CSV row per step (`time_s,ticks,axis,direction,line`) when `--out` is given, and
+//! writes one CSV row per step (`time_s,ticks,axis,direction,line`; with the klipper dialect
+//! also a `stepper` column after `axis`, named as in Klipper) when `--out` is given, and
 //! prints a summary (text, or one JSON object with `--json`). With `--out -` the CSV goes to
 //! standard output and the summary to standard error.
 use std::{
@@ -60,7 +61,8 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
         return Err(usage!("give a G-code file (or --klipper-serial)"));
     };
     let machine = args.machine.load()?;
-    let config = machine.firmware_config();
+    let config = machine.dialect_config();
+    let timer_hz = machine.timer_hz();
     let input = Input::open(&file)?;
     let name = input.name().to_string();
     let csv_to_stdout = args.out.as_deref() == Some(Path::new("-"));
@@ -78,10 +80,14 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
         }
     };
     let mut sink = match atomic.as_mut() {
-        Some(file) => CsvSink::new(Some(Box::new(file)), config.timer_hz),
-        None => CsvSink::new(writer, config.timer_hz),
+        Some(file) => CsvSink::new(Some(Box::new(file)), timer_hz),
+        None => CsvSink::new(writer, timer_hz),
     };
     sink.max_bytes = args.limits.max_output;
+    if matches!(config, firmware_sim::DialectConfig::Klipper(_)) {
+        // Klipper's names: for CoreXY, stepper_x and stepper_y are the A and B motors.
+        sink.steppers = Some(["stepper_x", "stepper_y", "stepper_z", "extruder"]);
+    }
     sink.header().map_err(|e| out_error(&args.out, e))?;
 
     let started = Instant::now();
@@ -93,6 +99,7 @@ pub fn run(args: StepsArgs) -> anyhow::Result<ExitCode> {
     }
     let settings = DriverSettings {
         max_simulated_s: args.limits.max_sim_time,
+        max_extrude_only_mm: stepflex::firmware_run::DEFAULT_MAX_EXTRUDE_ONLY_MM,
         gcode: gcode_options(&args.read),
         deposition_feed_mm_s: None,
         source_name: name.clone(),
@@ -248,6 +255,8 @@ pub struct CsvSink<'w> {
     /// Bytes written so far and the cap (`--max-output`).
     written: u64,
     max_bytes: u64,
+    /// Motor names as the printer's config gives them (a `stepper` column), if any.
+    steppers: Option<[&'static str; 4]>,
 }
 
 impl std::fmt::Debug for CsvSink<'_> {
@@ -268,12 +277,17 @@ impl<'w> CsvSink<'w> {
             row: Vec::with_capacity(64),
             written: 0,
             max_bytes: u64::MAX,
+            steppers: None,
         }
     }
 
     fn header(&mut self) -> io::Result<()> {
         if let Some(w) = self.writer.as_mut() {
-            w.write_all(b"time_s,ticks,axis,direction,line\n")?;
+            if self.steppers.is_some() {
+                w.write_all(b"time_s,ticks,axis,stepper,direction,line\n")?;
+            } else {
+                w.write_all(b"time_s,ticks,axis,direction,line\n")?;
+            }
         }
         Ok(())
     }
@@ -335,6 +349,10 @@ impl EventSink for CsvSink<'_> {
         push_u64(row, event.tick.0);
         row.push(b',');
         row.extend_from_slice(event.axis.name().as_bytes());
+        if let Some(names) = self.steppers {
+            row.push(b',');
+            row.extend_from_slice(names[event.axis.index()].as_bytes());
+        }
         row.extend_from_slice(if event.direction.sign() > 0 {
             b",1,"
         } else {

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crossbeam_channel::Sender;
-use firmware_sim::{DwellEvent, EventSink, MachineConfig, PlannedBlock, StepEvent};
+use firmware_sim::{DialectConfig, DwellEvent, EventSink, PlannedBlock, StepEvent};
 use gcode::CommandKind;
 
 use crate::firmware_run::{drive, DriverSettings};
@@ -26,7 +26,7 @@ pub const BATCH_MARKS: usize = 256;
 /// What the firmware thread needs.
 #[derive(Debug, Clone)]
 pub struct FirmwareStageConfig {
-    pub machine: MachineConfig,
+    pub machine: DialectConfig,
     /// How the driver loop reads the program.
     pub driver: DriverSettings,
 }

@@ -196,8 +196,10 @@ pub fn run(
         let fw_cfg = opts.firmware.clone();
         let bytes = bytes_read.clone();
         let fw_cancel = cancel.clone();
+        // A big stack: the Klipper dialect's queues are built inline before being boxed.
         let firmware = std::thread::Builder::new()
             .name("firmware".into())
+            .stack_size(32 << 20)
             .spawn_scoped(scope, move || {
                 firmware_stage::run_firmware(input, fw_cfg, fw_tx, bytes, fw_cancel)
             })

@@ -57,7 +57,8 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
     let cfg = PrinterConfig::from_path(path).map_err(|e| err(path, e.to_string()))?;
     let e = |x: klipper_mcu::ConfigError| err(path, x.to_string());
     let f = |section: &str, key: &str| cfg.get_f64(section, key).map_err(e);
-    let f_or = |section: &str, key: &str, default: f64| cfg.get_f64_or(section, key, default).map_err(e);
+    let f_or =
+        |section: &str, key: &str, default: f64| cfg.get_f64_or(section, key, default).map_err(e);
     let opt = |section: &str, key: &str| -> Result<Option<f64>, ProfileError> {
         match cfg.get_opt(section, key) {
             Some(_) => Ok(Some(f(section, key)?)),
@@ -70,9 +71,7 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
         other => {
             return Err(err(
                 path,
-                format!(
-                    "[printer] kinematics: {other} is not supported (cartesian or corexy)"
-                ),
+                format!("[printer] kinematics: {other} is not supported (cartesian or corexy)"),
             ))
         }
     };
@@ -83,8 +82,12 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
         let microsteps = f(name, "microsteps")?;
         let full = f_or(name, "full_steps_per_rotation", 200.0)?;
         let gear = match cfg.get_opt(name, "gear_ratio") {
-            Some(v) => gear_ratio(&v.value)
-                .ok_or_else(|| err(path, format!("[{name}] gear_ratio: cannot read '{}'", v.value)))?,
+            Some(v) => gear_ratio(&v.value).ok_or_else(|| {
+                err(
+                    path,
+                    format!("[{name}] gear_ratio: cannot read '{}'", v.value),
+                )
+            })?,
             None => 1.0,
         };
         if !(rotation > 0.0 && microsteps >= 1.0 && full >= 1.0 && gear > 0.0) {

@@ -1,6 +1,7 @@
 //! Machine profiles: TOML descriptions of a machine (axes, firmware, actuators, structure),
 //! built-in presets, `--set key=value` overrides and validation.
 
+pub mod klipper_cfg;
 mod overrides;
 mod presets;
 mod profile;
@@ -11,7 +12,7 @@ mod validate;
 pub use overrides::apply_overrides;
 pub use presets::{preset, preset_names, preset_toml, DEFAULT_PRESET};
 pub use profile::*;
-pub use resolved::Machine;
+pub use resolved::{klipper_from_profile, Machine, PRINTER_CFG_BASE};
 pub use validate::validate;
 
 use std::path::Path;

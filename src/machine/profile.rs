@@ -73,6 +73,11 @@ pub use firmware_sim::TravelLimitPolicy as SoftLimits;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Firmware {
+    /// Whose firmware to simulate: `stepflex` (grbl-style, the default) or `klipper`
+    /// (Klipper v0.13's toolhead, look-ahead, arcs and step times; a `printer.cfg` machine
+    /// gives its own settings, a TOML profile's are mapped onto Klipper's).
+    #[serde(default)]
+    pub dialect: firmware_sim::Dialect,
     pub acceleration: Acceleration,
     pub junction_deviation_mm: f64,
     pub arc_tolerance_mm: f64,

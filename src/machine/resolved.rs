@@ -1,6 +1,15 @@
 //! [`Machine`]: a validated machine profile, ready to simulate, with how it was obtained.
 
+use std::path::Path;
+
+use firmware_sim::{Dialect, DialectConfig, KlipperConfig};
+
+use super::klipper_cfg::{read_printer_cfg, KlipperMachine};
 use super::{apply_overrides, load, validate, MachineProfile, ProfileError};
+
+/// Base profile of a machine read from a Klipper `printer.cfg`: the structure, actuators and
+/// everything else a printer.cfg does not describe (the axes and firmware follow the cfg).
+pub const PRINTER_CFG_BASE: &str = "modern-cartesian";
 
 /// A machine ready to simulate: a validated [`MachineProfile`] plus its origin (preset name or
 /// file) and every override applied to it, so that a result can name the machine it ran on.
@@ -16,6 +25,8 @@ pub struct Machine {
     profile: MachineProfile,
     origin: String,
     overrides: Vec<String>,
+    /// The Klipper settings of a machine read from a `printer.cfg`.
+    klipper: Option<KlipperMachine>,
 }
 
 impl Machine {
@@ -30,13 +41,99 @@ impl Machine {
         Machine::load(name)
     }
 
-    /// A built-in preset by name, or a TOML profile file by path.
+    /// A built-in preset by name, a TOML profile file, or a Klipper `printer.cfg` (any path
+    /// ending in `.cfg`).
     pub fn load(name_or_path: &str) -> Result<Machine, ProfileError> {
+        if name_or_path.ends_with(".cfg") {
+            return Machine::from_printer_cfg(Path::new(name_or_path));
+        }
         Ok(Machine {
             profile: load(name_or_path, &[])?,
             origin: name_or_path.to_string(),
             overrides: Vec::new(),
+            klipper: None,
         })
+    }
+
+    /// A Klipper printer: the motion sections of `path` (see [`super::klipper_cfg`]) on the
+    /// [`PRINTER_CFG_BASE`] profile, with the klipper dialect.
+    pub fn from_printer_cfg(path: &Path) -> Result<Machine, ProfileError> {
+        let klipper = read_printer_cfg(path)?;
+        let mut profile = load(PRINTER_CFG_BASE, &[])?;
+        let k = &klipper.config;
+        profile.name = path.file_stem().map_or_else(
+            || "printer".to_string(),
+            |s| s.to_string_lossy().into_owned(),
+        );
+        profile.description = format!(
+            "Klipper printer.cfg {} ({} kinematics) on the {PRINTER_CFG_BASE} structure",
+            path.display(),
+            match k.kinematics {
+                firmware_sim::klipper::KlipperKinematics::Cartesian => "cartesian",
+                firmware_sim::klipper::KlipperKinematics::CoreXy => "corexy",
+            }
+        );
+        profile.firmware.dialect = Dialect::Klipper;
+        profile.firmware.timer_hz = u64::from(k.mcu_clock_hz);
+        profile.firmware.acceleration = super::Acceleration::Value(k.max_accel_mm_s2);
+        for (axis, stepper, v, a) in [
+            (
+                &mut profile.axes.x,
+                &k.steppers[0],
+                k.max_velocity_mm_s,
+                k.max_accel_mm_s2,
+            ),
+            (
+                &mut profile.axes.y,
+                &k.steppers[1],
+                k.max_velocity_mm_s,
+                k.max_accel_mm_s2,
+            ),
+            (
+                &mut profile.axes.z,
+                &k.steppers[2],
+                k.max_z_velocity_mm_s,
+                k.max_z_accel_mm_s2,
+            ),
+        ] {
+            axis.step_mm = stepper.step_distance_mm;
+            axis.min_mm = stepper.position_min_mm;
+            axis.max_mm = stepper.position_max_mm;
+            axis.max_velocity_mm_s = v;
+            axis.max_accel_mm_s2 = a;
+        }
+        profile.axes.e.step_mm = k.extruder.step_distance_mm;
+        validate(&profile)?;
+        Ok(Machine {
+            profile,
+            origin: path.display().to_string(),
+            overrides: Vec::new(),
+            klipper: Some(klipper),
+        })
+    }
+
+    /// The firmware to simulate: its dialect and that dialect's settings.
+    pub fn dialect_config(&self) -> DialectConfig {
+        match self.profile.firmware.dialect {
+            Dialect::Stepflex => DialectConfig::Stepflex(self.profile.firmware_config()),
+            Dialect::Klipper => DialectConfig::Klipper(match &self.klipper {
+                Some(k) => k.config,
+                None => klipper_from_profile(&self.profile),
+            }),
+        }
+    }
+
+    /// Frequency of the firmware's step ticks, Hz.
+    pub fn timer_hz(&self) -> u32 {
+        match self.dialect_config() {
+            DialectConfig::Stepflex(c) => c.timer_hz,
+            DialectConfig::Klipper(k) => k.mcu_clock_hz,
+        }
+    }
+
+    /// What a printer.cfg gave (Klipper settings, pressure advance, ignored sections).
+    pub fn printer_cfg(&self) -> Option<&KlipperMachine> {
+        self.klipper.as_ref()
     }
 
     /// A preset or file with `key=value` overrides applied in order (as `--set`).
@@ -55,6 +152,7 @@ impl Machine {
             profile,
             origin: origin.to_string(),
             overrides: Vec::new(),
+            klipper: None,
         })
     }
 
@@ -100,6 +198,32 @@ impl Machine {
     pub fn firmware_config(&self) -> firmware_sim::MachineConfig {
         self.profile.firmware_config()
     }
+}
+
+/// Klipper's settings for a TOML profile run with `firmware.dialect = "klipper"`: the axes'
+/// step lengths, travel and limits, the print acceleration, and the square corner velocity
+/// that gives the profile's junction deviation (δ = v²(√2 − 1)/a, Klipper's own relation).
+pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
+    let mut k = KlipperConfig::cartesian_default();
+    let accel = p
+        .firmware
+        .acceleration
+        .mm_s2()
+        .unwrap_or(p.axes.x.max_accel_mm_s2);
+    k.max_velocity_mm_s = p.axes.x.max_velocity_mm_s.min(p.axes.y.max_velocity_mm_s);
+    k.max_accel_mm_s2 = accel;
+    k.square_corner_velocity_mm_s =
+        (p.firmware.junction_deviation_mm * accel / (std::f64::consts::SQRT_2 - 1.0)).sqrt();
+    k.max_z_velocity_mm_s = p.axes.z.max_velocity_mm_s;
+    k.max_z_accel_mm_s2 = p.axes.z.max_accel_mm_s2;
+    for (stepper, axis) in k.steppers.iter_mut().zip([&p.axes.x, &p.axes.y, &p.axes.z]) {
+        stepper.step_distance_mm = axis.step_mm;
+        stepper.position_min_mm = axis.min_mm;
+        stepper.position_max_mm = axis.max_mm;
+    }
+    k.extruder.step_distance_mm = p.axes.e.step_mm;
+    k.mcu_clock_hz = u32::try_from(p.firmware.timer_hz).unwrap_or(u32::MAX);
+    k
 }
 
 impl From<Machine> for MachineProfile {
