@@ -46,6 +46,12 @@ pub const DEFAULT_MAX_SIMULATED_S: f64 = 7.0 * 86_400.0;
 /// refuses a line like `G1 E100000` (a hundred metres of filament) at once.
 pub const DEFAULT_MAX_EXTRUDE_ONLY_MM: f64 = 500.0;
 
+/// Most motor steps one move may ask for (all axes together). A real move needs at most a
+/// few hundred thousand (300 mm of Z at 400 steps/mm is 120 000); `G1 X155 E-1000000000`
+/// asks for 10¹¹ and would keep the step generator busy for hours before any limit on
+/// simulated time could act.
+pub const MAX_STEPS_PER_MOVE: f64 = 1e8;
+
 /// How the loop reads and changes the program.
 #[derive(Debug, Clone)]
 pub struct DriverSettings {
@@ -84,6 +90,10 @@ pub fn drive<R: BufRead, S: EventSink>(
     let name = &settings.source_name;
     let mut error = None;
     let mut early_check_done = false;
+    let step_mm = match machine {
+        DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
+        DialectConfig::Klipper(k) => k.step_distances_mm(),
+    };
     let mut ordered = TimeOrdered {
         inner: sink,
         pending: std::collections::VecDeque::new(),
@@ -120,6 +130,27 @@ pub fn drive<R: BufRead, S: EventSink>(
             let xyz_still = mv.to.x_mm == mv.from.x_mm
                 && mv.to.y_mm == mv.from.y_mm
                 && mv.to.z_mm == mv.from.z_mm;
+            let (from, to) = (mv.from, mv.to);
+            let steps: f64 = [
+                to.x_mm - from.x_mm,
+                to.y_mm - from.y_mm,
+                to.z_mm - from.z_mm,
+                to.e_mm - from.e_mm,
+            ]
+            .iter()
+            .zip(step_mm)
+            .map(|(d, s)| d.abs() / s)
+            .sum();
+            if steps.is_nan() || steps > MAX_STEPS_PER_MOVE {
+                error = Some(Error::LimitExceeded(format!(
+                    "{name}: line {}: the move asks for {} motor steps, more than the {} one \
+                     move may take",
+                    command.line,
+                    crate::compact(steps),
+                    crate::compact(MAX_STEPS_PER_MOVE)
+                )));
+                break;
+            }
             if xyz_still && de > settings.max_extrude_only_mm {
                 error = Some(Error::LimitExceeded(format!(
                     "{name}: line {}: an extruder-only move of {} mm is longer than the machine's \
@@ -192,6 +223,8 @@ struct TimeOrdered<'s, S> {
     hz: f64,
 }
 
+// Blocks are the common case: held by value, not boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 enum Mark {
     Block(firmware_sim::PlannedBlock),
@@ -278,7 +311,7 @@ fn ticks_of(t_s: f64, hz: f64) -> u64 {
 }
 
 /// The error for input that lenient reading found to be no G-code.
-fn not_gcode<R: BufRead>(reader: &CommandReader<R>, name: &str) -> Error {
+pub fn not_gcode<R: BufRead>(reader: &CommandReader<R>, name: &str) -> Error {
     let d = reader.diagnostics();
     Error::NotGcode {
         source_name: name.to_string(),

@@ -89,7 +89,9 @@ fn unbounded_simulated_time_is_refused_at_its_line() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{err}");
         assert!(
-            err.contains("--max-sim-time") || err.contains("max_extrude_only_distance"),
+            err.contains("--max-sim-time")
+                || err.contains("max_extrude_only_distance")
+                || err.contains("motor steps"),
             "{err}"
         );
         assert!(err.contains("line "), "{err}");

@@ -10,28 +10,9 @@
 //! `../shared/klipper` next to the workspace (skipped with a message when absent).
 
 mod common;
-use common::{stepflex, temp_dir};
+use common::{klipper_dir, stepflex, temp_dir};
 
 use std::path::PathBuf;
-
-fn klipper_dir() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("STEPFLEX_KLIPPER") {
-        let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "STEPFLEX_KLIPPER={} is not a folder",
-            dir.display()
-        );
-        return Some(dir);
-    }
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/klipper");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        println!("skipped: no Klipper reference data (set STEPFLEX_KLIPPER)");
-        None
-    }
-}
 
 /// (serial, config, expected steps) of every run in reference.json that has a serial file.
 fn runs(dir: &std::path::Path) -> Vec<(PathBuf, PathBuf, serde_json::Value)> {

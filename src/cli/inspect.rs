@@ -100,18 +100,7 @@ fn inspect(input: Box<dyn BufRead>, options: Options, name: &str) -> anyhow::Res
         }
     }
     if !reader.looks_like_gcode() {
-        let d = reader.diagnostics();
-        return Err(stepflex::Error::NotGcode {
-            source_name: name.to_string(),
-            lines: u64::from(reader.lines()),
-            errors: d.errors,
-            reason: "more than 10 % of the lines, or all of the first 100, are errors",
-            first: d
-                .error_examples
-                .first()
-                .map_or_else(String::new, |e| e.to_string()),
-        }
-        .into());
+        return Err(stepflex::firmware_run::not_gcode(&reader, name).into());
     }
     Ok(Inspection {
         summary,

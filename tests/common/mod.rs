@@ -38,20 +38,29 @@ pub fn example(name: &str) -> PathBuf {
 /// The real-slicer corpus: `$STEPFLEX_CORPUS` (a missing folder is then a failure), else
 /// `../shared/gcode` beside the workspace, else `None` (the caller skips, saying so).
 pub fn corpus_dir() -> Option<PathBuf> {
-    if let Some(dir) = std::env::var_os("STEPFLEX_CORPUS") {
+    shared_dir("STEPFLEX_CORPUS", "gcode")
+}
+
+/// The Klipper reference data: `$STEPFLEX_KLIPPER`, else `../shared/klipper`, else `None`.
+pub fn klipper_dir() -> Option<PathBuf> {
+    shared_dir("STEPFLEX_KLIPPER", "klipper")
+}
+
+/// `$VAR` (a missing folder is then a failure), else `../shared/NAME` beside the workspace,
+/// else `None` (the caller skips, saying so).
+fn shared_dir(var: &str, name: &str) -> Option<PathBuf> {
+    if let Some(dir) = std::env::var_os(var) {
         let dir = PathBuf::from(dir);
-        assert!(
-            dir.is_dir(),
-            "STEPFLEX_CORPUS={} is not a folder",
-            dir.display()
-        );
+        assert!(dir.is_dir(), "{var}={} is not a folder", dir.display());
         return Some(dir);
     }
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/gcode");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(name);
     if dir.is_dir() {
         Some(dir)
     } else {
-        eprintln!("corpus not found at {}: skipped", dir.display());
+        eprintln!("{name} data not found at {}: skipped", dir.display());
         None
     }
 }
