@@ -52,6 +52,66 @@ pub const DEFAULT_MAX_EXTRUDE_ONLY_MM: f64 = 500.0;
 /// simulated time could act.
 pub const MAX_STEPS_PER_MOVE: f64 = 1e8;
 
+/// Lowest acceleration a limit command may set, mm/s² (no machine moves slower; `M204
+/// S0.000000001` would make one 70 mm move take six days).
+pub const MIN_ACCEL_MM_S2: f64 = 1.0;
+/// Lowest velocity limit a command may set, mm/s.
+pub const MIN_VELOCITY_MM_S: f64 = 0.1;
+/// Lowest feed override (`M220 S`), percent.
+pub const MIN_FEED_OVERRIDE_PERCENT: f64 = 1.0;
+
+/// Why a limit command asks for a machine no firmware would run, if it does.
+fn absurd_limit(kind: &CommandKind) -> Option<String> {
+    use gcode::LimitChange as L;
+    let low = |what: &str, v: Option<f64>, min: f64, unit: &str| -> Option<String> {
+        let v = v?;
+        (v.is_nan() || v < min).then(|| {
+            format!(
+                "{what} of {} {unit} is below the {min} {unit} any machine uses",
+                crate::compact(v)
+            )
+        })
+    };
+    let axes = |what: &str, a: &gcode::AxisValues, min: f64, unit: &str| {
+        [a.x, a.y, a.z, a.e]
+            .into_iter()
+            .find_map(|v| low(what, v, min, unit))
+    };
+    match kind {
+        CommandKind::FeedOverride { percent } => low(
+            "a feed override",
+            Some(*percent),
+            MIN_FEED_OVERRIDE_PERCENT,
+            "%",
+        ),
+        CommandKind::Limits(L::MaxAcceleration(a)) => {
+            axes("an axis acceleration", a, MIN_ACCEL_MM_S2, "mm/s²")
+        }
+        CommandKind::Limits(L::MaxFeedRate(a)) => {
+            axes("an axis velocity", a, MIN_VELOCITY_MM_S, "mm/s")
+        }
+        CommandKind::Limits(L::Acceleration {
+            print_mm_s2,
+            retract_mm_s2,
+            travel_mm_s2,
+        }) => [print_mm_s2, retract_mm_s2, travel_mm_s2]
+            .into_iter()
+            .find_map(|v| low("an acceleration", *v, MIN_ACCEL_MM_S2, "mm/s²")),
+        CommandKind::Limits(L::VelocityLimit {
+            velocity_mm_s,
+            accel_mm_s2,
+            ..
+        }) => low(
+            "a velocity limit",
+            *velocity_mm_s,
+            MIN_VELOCITY_MM_S,
+            "mm/s",
+        )
+        .or_else(|| low("an acceleration", *accel_mm_s2, MIN_ACCEL_MM_S2, "mm/s²")),
+        _ => None,
+    }
+}
+
 /// How the loop reads and changes the program.
 #[derive(Debug, Clone)]
 pub struct DriverSettings {
@@ -124,6 +184,13 @@ pub fn drive<R: BufRead, S: EventSink>(
                 break;
             }
         };
+        if let Some(why) = absurd_limit(&command.kind) {
+            error = Some(Error::LimitExceeded(format!(
+                "{name}: line {}: {why}",
+                command.line
+            )));
+            break;
+        }
         if let CommandKind::Move(mv) = &mut command.kind {
             moves += 1;
             let de = (mv.to.e_mm - mv.from.e_mm).abs();

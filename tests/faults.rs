@@ -91,7 +91,8 @@ fn unbounded_simulated_time_is_refused_at_its_line() {
         assert!(
             err.contains("--max-sim-time")
                 || err.contains("max_extrude_only_distance")
-                || err.contains("motor steps"),
+                || err.contains("motor steps")
+                || err.contains("any machine uses"),
             "{err}"
         );
         assert!(err.contains("line "), "{err}");
