@@ -198,6 +198,26 @@ pub fn drive<R: BufRead, S: EventSink>(
                 && mv.to.y_mm == mv.from.y_mm
                 && mv.to.z_mm == mv.from.z_mm;
             let (from, to) = (mv.from, mv.to);
+            // A move that at its own feed would outlast the time limit is refused before the
+            // step generator runs it (the chord is a lower bound of the path; M220 above 100 %
+            // is the only thing that could shorten it, by at most 10×).
+            let chord_mm = ((to.x_mm - from.x_mm).powi(2)
+                + (to.y_mm - from.y_mm).powi(2)
+                + (to.z_mm - from.z_mm).powi(2))
+            .sqrt();
+            let length_mm = if chord_mm > 0.0 { chord_mm } else { de };
+            let at_least_s = length_mm / (10.0 * mv.feed_mm_s);
+            if at_least_s > settings.max_simulated_s {
+                error = Some(Error::LimitExceeded(format!(
+                    "{name}: line {}: at its feed the move would take {} alone, past the {} of \
+                     simulated time a run may take; raise the limit with --max-sim-time SECONDS \
+                     if that is intended",
+                    command.line,
+                    clock(length_mm / mv.feed_mm_s),
+                    clock(settings.max_simulated_s)
+                )));
+                break;
+            }
             let steps: f64 = [
                 to.x_mm - from.x_mm,
                 to.y_mm - from.y_mm,
