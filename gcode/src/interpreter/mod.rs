@@ -18,9 +18,9 @@
 //!   it is a parameter.
 
 //!
-//! The module is split along its concepts: [`state`] (the modal state carried from line to
-//! line), [`dispatch`] (splitting a line's words into commands and running each),
-//! [`values`] (word values: range, units, feed), [`motion`] (G0–G3 and arcs) and [`setup`]
+//! The module is split along its concepts: `state` (the modal state carried from line to
+//! line), `dispatch` (splitting a line's words into commands and running each),
+//! `values` (word values: range, units, feed), `motion` (G0–G3 and arcs) and `setup`
 //! (units, dwell, homing, G92, limits, overrides).
 
 mod dispatch;
