@@ -29,6 +29,17 @@ pub struct FirmwareRun {
 }
 
 impl FirmwareRun {
+    /// A run that failed before reading any input.
+    pub fn not_started(error: Error) -> FirmwareRun {
+        FirmwareRun {
+            stats: RunStats::default(),
+            moves: 0,
+            lines: 0,
+            diagnostics: DiagnosticsReport::default(),
+            error: Some(error),
+        }
+    }
+
     /// The run, or the error that stopped it.
     pub fn into_result(self) -> Result<FirmwareRun, Error> {
         match self.error {

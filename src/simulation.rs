@@ -16,6 +16,7 @@ use crate::cosim::{self, FirmwareStageConfig, PlantStageConfig, Recorder, Record
 use crate::error::compact;
 use crate::firmware_run::{DriverSettings, DEFAULT_MAX_SIMULATED_S};
 use crate::machine::Machine;
+use crate::klipper_stream::KlipperSerial;
 use crate::output_dir::OutputDir;
 use crate::summary::{RunSetup, RunSummary};
 use crate::{Error, SampleRecord};
@@ -163,6 +164,7 @@ pub struct Simulation<'m> {
     max_simulated_s: f64,
     max_trace_bytes: u64,
     cancel: Arc<AtomicBool>,
+    serial: Option<KlipperSerial>,
 }
 
 impl<'m> Simulation<'m> {
@@ -181,6 +183,7 @@ impl<'m> Simulation<'m> {
             max_simulated_s: DEFAULT_MAX_SIMULATED_S,
             max_trace_bytes: crate::cosim::DEFAULT_MAX_TRACE_BYTES,
             cancel: Arc::new(AtomicBool::new(false)),
+            serial: None,
         }
     }
 
@@ -247,6 +250,15 @@ impl<'m> Simulation<'m> {
     }
 
     /// The machine simulated.
+    /// Drive the plant with Klipper's own steps (a `.serial` file of klippy's batch mode)
+    /// instead of the firmware's. The machine must use the klipper dialect (a `printer.cfg`),
+    /// which still plans the blocks the planned stage and the comparison use; the summary
+    /// says where the steps came from and how the dialect's compare.
+    pub fn klipper_serial(mut self, serial: Option<KlipperSerial>) -> Self {
+        self.serial = serial;
+        self
+    }
+
     pub fn machine(&self) -> &Machine {
         self.machine
     }
@@ -372,6 +384,18 @@ impl<'m> Simulation<'m> {
                 ));
             }
         }
+        if self.serial.is_some()
+            && !matches!(
+                self.machine.dialect_config(),
+                firmware_sim::DialectConfig::Klipper(_)
+            )
+        {
+            return Err(Error::invalid(
+                "klipper-serial",
+                "Klipper's steps need the machine they were made for: give the printer's \
+                 `--machine printer.cfg` (or a profile with firmware.dialect = \"klipper\")",
+            ));
+        }
         let profile = self.machine.profile();
         let (dt_s, dt_reason) = self.time_step_s()?;
         let (actuator_x, actuator_y) = profile.actuator_params();
@@ -386,6 +410,7 @@ impl<'m> Simulation<'m> {
                     deposition_feed_mm_s: self.deposition_feed_mm_s,
                     source_name: source_name.clone(),
                 },
+                serial: self.serial.clone(),
             },
             plant: PlantStageConfig {
                 dt_s,

@@ -85,6 +85,10 @@ pub struct RunSummary {
     pub steps_per_s: f64,
     pub pacing: PacingSummary,
     pub gcode: DiagnosticsReport,
+    /// Where the steps came from: absent for the firmware dialect's own, else Klipper's
+    /// `.serial` stream with its dictionary version and the dialect's steps beside Klipper's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub step_source: Option<crate::klipper_stream::SerialReport>,
     /// The comparison with the commanded path (contour errors, budget, worst places...).
     #[serde(flatten)]
     pub comparison: ComparisonSummary,
@@ -123,7 +127,11 @@ impl RunSummary {
             step_rate_clamped_blocks: fw.stats.step_rate_clamped_blocks,
             print_time_s: fw.stats.print_time_s,
             simulated_s: outcome.simulated_s,
-            steps: AxisSteps::from(fw.stats.steps),
+            // What reached the plant: the dialect's steps, or Klipper's in their place.
+            steps: match fw.serial {
+                Some(_) => AxisSteps::from(outcome.steps_received),
+                None => AxisSteps::from(fw.stats.steps),
+            },
             steps_sent: fw.steps_sent,
             steps_received,
             dt_s: setup.dt_s,
@@ -140,6 +148,7 @@ impl RunSummary {
                 worst_lateness_s: pacing.worst_lateness_s,
             },
             gcode: fw.diagnostics.clone(),
+            step_source: fw.serial.clone(),
             comparison,
         }
     }

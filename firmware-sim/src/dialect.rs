@@ -93,6 +93,14 @@ impl DialectConfig {
             DialectConfig::Klipper(_) => Dialect::Klipper,
         }
     }
+
+    /// Frequency of the ticks the firmware's step events carry, Hz.
+    pub fn timer_hz(&self) -> u32 {
+        match self {
+            DialectConfig::Stepflex(c) => c.timer_hz,
+            DialectConfig::Klipper(k) => k.mcu_clock_hz,
+        }
+    }
 }
 
 /// The firmware of the selected dialect. Large (the Klipper queues are inline): keep it in a

@@ -157,8 +157,9 @@ fn figure(out: &mut String, id: &str, svg: &str, caption: &str) {
 /// The run's own facts (machine, print time, steps, speed) from the caller's summary sections,
 /// as a key/value table; keys the caller did not provide are left out.
 fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value>) {
-    const KEYS: [(&str, &str); 15] = [
+    const KEYS: [(&str, &str); 16] = [
         ("machine", "machine"),
+        ("step_source", "steps from"),
         ("nut_model", "nuts"),
         ("structure", "structure"),
         ("elements_per_beam", "elements per beam"),
@@ -189,6 +190,11 @@ fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value
                     m.get("lines").map_or(String::new(), |n| n.to_string()),
                     m.get("errors").map_or(String::new(), |n| n.to_string()),
                     m.get("warnings").map_or(String::new(), |n| n.to_string())
+                ),
+                ("step_source", serde_json::Value::Object(m)) => format!(
+                    "Klipper's MCU stream {} (data dictionary version {}); the klipper dialect planned the blocks",
+                    m.get("serial").and_then(|v| v.as_str()).unwrap_or("?"),
+                    m.get("dictionary_version").and_then(|v| v.as_str()).unwrap_or("?")
                 ),
                 (_, serde_json::Value::String(t)) => t.clone(),
                 (_, serde_json::Value::Number(n)) => match n.as_f64() {

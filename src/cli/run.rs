@@ -5,12 +5,14 @@ use std::process::ExitCode;
 
 use clap::Args;
 
+use stepflex::klipper_stream::KlipperSerial;
 use stepflex::output_dir::OutputDir;
 use stepflex::summary::RunSummary;
 use stepflex::{Input, Machine, NutModel, Simulation, StructureModel};
 
 use super::common::{gcode_options, LimitArgs, MachineArgs, ReadArgs};
 use super::signals::Signals;
+use super::usage;
 
 #[derive(Debug, Args, Clone)]
 pub struct RunArgs {
@@ -46,6 +48,15 @@ pub struct RunArgs {
     /// Feed of every deposition move, mm/s, instead of the file's (a feed override).
     #[arg(long, allow_negative_numbers = true)]
     pub speed: Option<f64>,
+    /// Play Klipper's own steps into the plant instead of the dialect's: the `.serial` file
+    /// `klippy.py printer.cfg -i FILE -o OUT.serial -d klipper.dict` wrote for this FILE
+    /// (needs --klipper-dict and `--machine printer.cfg`). FILE still gives the commanded
+    /// path; the summary compares the dialect's steps with Klipper's.
+    #[arg(long, requires = "klipper_dict", value_name = "OUT.serial")]
+    pub klipper_serial: Option<PathBuf>,
+    /// The MCU data dictionary the serial file was written with.
+    #[arg(long, requires = "klipper_serial", value_name = "klipper.dict")]
+    pub klipper_dict: Option<PathBuf>,
     /// Print the summary as JSON on stdout.
     #[arg(long)]
     pub json: bool,
@@ -56,6 +67,19 @@ pub struct RunArgs {
 
 pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
     let machine: Machine = args.machine.load()?;
+    let serial = match (&args.klipper_serial, &args.klipper_dict) {
+        (Some(serial), Some(dict)) => {
+            let cfg = std::path::Path::new(&args.machine.name);
+            if cfg.extension().is_none_or(|e| e != "cfg") {
+                return Err(usage!(
+                    "--klipper-serial needs the printer's Klipper config as --machine printer.cfg (got '{}')",
+                    args.machine.name
+                ));
+            }
+            Some(KlipperSerial::open(serial, dict, cfg)?)
+        }
+        _ => None,
+    };
     let sim = Simulation::new(&machine)
         .nut_model(if args.ideal {
             NutModel::Ideal
@@ -74,7 +98,8 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
         .trace_hz(args.trace_hz)
         .max_simulated_s(args.limits.max_sim_time)
         .max_trace_bytes(args.limits.max_output)
-        .cancel_flag(signals.cancel.clone());
+        .cancel_flag(signals.cancel.clone())
+        .klipper_serial(serial);
     // The output directory is checked (and its staging created) before simulating.
     let out = args
         .out
@@ -209,12 +234,53 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
         "  wall {:.3} s, real-time factor {:.1}×, {:.0} steps/s through the channel",
         s.wall_s, s.realtime_factor, s.steps_per_s
     )?;
+    if let Some(src) = &s.step_source {
+        print_serial_agreement(out, src)?;
+    }
     if s.pacing.pace.is_some() {
         writeln!(
             out,
             "  pacing: {} late samples, worst lateness {:.3} ms",
             s.pacing.late_samples,
             s.pacing.worst_lateness_s * 1e3
+        )?;
+    }
+    Ok(())
+}
+
+/// Klipper's steps next to the klipper dialect's, per stepper.
+fn print_serial_agreement(
+    out: &mut dyn Write,
+    src: &stepflex::klipper_stream::SerialReport,
+) -> std::io::Result<()> {
+    writeln!(
+        out,
+        "  steps from Klipper's MCU stream {} (dictionary {}, version {}); the klipper dialect planned the blocks",
+        src.serial, src.dictionary, src.dictionary_version
+    )?;
+    writeln!(
+        out,
+        "    {:<10} {:>10} {:>10} {:>10} {:>10} {:>16}",
+        "stepper", "klipper", "dialect", "net kl.", "net dial.", "max Δ (steps @ s)"
+    )?;
+    for a in &src.agreement.steppers {
+        writeln!(
+            out,
+            "    {:<10} {:>10} {:>10} {:>10} {:>10} {:>7} @ {:.3}",
+            a.stepper,
+            a.klipper_steps,
+            a.dialect_steps,
+            a.klipper_net,
+            a.dialect_net,
+            a.max_position_difference_steps,
+            a.max_difference_at_s
+        )?;
+    }
+    if src.agreement.unmapped_steps > 0 {
+        writeln!(
+            out,
+            "    {} steps of steppers the plant has no axis for were not played",
+            src.agreement.unmapped_steps
         )?;
     }
     Ok(())

@@ -10,7 +10,8 @@ use crossbeam_channel::Sender;
 use firmware_sim::{DialectConfig, DwellEvent, EventSink, PlannedBlock, StepEvent};
 use gcode::CommandKind;
 
-use crate::firmware_run::{drive, DriverSettings};
+use crate::firmware_run::{drive, DriverSettings, FirmwareRun};
+use crate::klipper_stream::{KlipperSerial, SerialReport, SerialSteps};
 
 use super::batch::{Batch, FirmwareMessage, MarkEvent};
 use super::FirmwareReport;
@@ -29,6 +30,9 @@ pub struct FirmwareStageConfig {
     pub machine: DialectConfig,
     /// How the driver loop reads the program.
     pub driver: DriverSettings,
+    /// Klipper's own steps to play instead of the dialect's (the dialect still plans the
+    /// blocks the comparison and the planned stage use).
+    pub serial: Option<KlipperSerial>,
 }
 
 /// Collects firmware output into batches and sends them (blocking when the channel is full).
@@ -99,21 +103,22 @@ pub fn run_firmware(
         inner: input,
         bytes: bytes_read,
     };
-    let run = drive(
-        counting,
-        &cfg.machine,
-        &cfg.driver,
-        &mut sink,
-        |command, sink| {
-            if sink.disconnected || cancel.load(Ordering::Relaxed) {
-                return ControlFlow::Break(());
-            }
-            if let CommandKind::Move(mv) = &command.kind {
-                sink.push_mark(MarkEvent::Move(Box::new(*mv), command.line));
-            }
-            ControlFlow::Continue(())
-        },
-    );
+    let before = |command: &gcode::Command, sink: &mut BatchSink| {
+        if sink.disconnected || cancel.load(Ordering::Relaxed) {
+            return ControlFlow::Break(());
+        }
+        if let CommandKind::Move(mv) = &command.kind {
+            sink.push_mark(MarkEvent::Move(Box::new(*mv), command.line));
+        }
+        ControlFlow::Continue(())
+    };
+    let (run, serial) = match &cfg.serial {
+        None => (
+            drive(counting, &cfg.machine, &cfg.driver, &mut sink, before),
+            None,
+        ),
+        Some(serial) => drive_with_serial(counting, &cfg, serial, &mut sink, before),
+    };
     if sink.disconnected || cancel.load(Ordering::Relaxed) {
         return;
     }
@@ -125,8 +130,44 @@ pub fn run_firmware(
         error: run.error,
         diagnostics: run.diagnostics,
         wall_s: started.elapsed().as_secs_f64(),
+        serial,
     };
     let _ = tx.send(FirmwareMessage::End(Box::new(report)));
+}
+
+/// The driver loop with Klipper's steps substituted for the dialect's, and the report of how
+/// the two compare (none when the run failed; a stream that cannot be decoded to its end is
+/// the run's error).
+fn drive_with_serial(
+    input: CountingReader,
+    cfg: &FirmwareStageConfig,
+    serial: &KlipperSerial,
+    sink: &mut BatchSink,
+    mut before: impl FnMut(&gcode::Command, &mut BatchSink) -> ControlFlow<()>,
+) -> (FirmwareRun, Option<SerialReport>) {
+    let stream = serial.stream();
+    let opened = stream
+        .ordered_steps(serial.serial_path())
+        .and_then(|steps| Ok((steps, stream.clock_hz()?)));
+    let (steps, clock_hz) = match opened {
+        Ok(v) => v,
+        Err(e) => return (FirmwareRun::not_started(e), None),
+    };
+    let timer_hz = f64::from(cfg.machine.timer_hz());
+    let mut sub = SerialSteps::new(steps, clock_hz, timer_hz, sink);
+    let mut run = drive(input, &cfg.machine, &cfg.driver, &mut sub, |c, s| {
+        before(c, s.inner())
+    });
+    if run.error.is_some() {
+        return (run, None);
+    }
+    match sub.finish() {
+        Ok(agreement) => (run, Some(serial.report(agreement))),
+        Err(e) => {
+            run.error = Some(crate::klipper_stream::input_error(serial.serial_path(), e));
+            (run, None)
+        }
+    }
 }
 
 /// Counts the bytes the interpreter has consumed, for the progress bar.

@@ -90,6 +90,8 @@ pub struct FirmwareReport {
     pub error: Option<crate::Error>,
     pub diagnostics: DiagnosticsReport,
     pub wall_s: f64,
+    /// Set when the steps were Klipper's own (`run --klipper-serial`), not the dialect's.
+    pub serial: Option<crate::klipper_stream::SerialReport>,
 }
 
 /// A co-simulation's settings.

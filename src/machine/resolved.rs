@@ -125,10 +125,7 @@ impl Machine {
 
     /// Frequency of the firmware's step ticks, Hz.
     pub fn timer_hz(&self) -> u32 {
-        match self.dialect_config() {
-            DialectConfig::Stepflex(c) => c.timer_hz,
-            DialectConfig::Klipper(k) => k.mcu_clock_hz,
-        }
+        self.dialect_config().timer_hz()
     }
 
     /// What a printer.cfg gave (Klipper settings, pressure advance, ignored sections).

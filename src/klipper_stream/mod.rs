@@ -3,7 +3,12 @@
 //!
 //! The decoding itself is `klipper_mcu`'s; this module opens the three inputs, turns their
 //! errors into [`Error::KlipperInput`] (a corrupt block names its byte offset) and writes the
-//! steps in Klipper's trace format (`stepper,time_s,dir`).
+//! steps in Klipper's trace format (`stepper,time_s,dir`) or, through [`SerialSteps`], plays
+//! them into the plant in place of the klipper dialect's (`run --klipper-serial`).
+
+mod substitute;
+
+pub use substitute::{SerialAgreement, SerialSteps, StepperAgreement};
 
 use std::fs::File;
 use std::io::{BufReader, Write};
@@ -47,7 +52,7 @@ pub struct StreamSummary {
     pub last_step_s: Option<f64>,
 }
 
-fn input_error(path: &Path, message: impl std::fmt::Display) -> Error {
+pub(crate) fn input_error(path: &Path, message: impl std::fmt::Display) -> Error {
     Error::KlipperInput {
         path: path.to_path_buf(),
         message: message.to_string(),
@@ -81,14 +86,16 @@ impl KlipperStream {
             })
     }
 
-    /// Decode `serial` in constant memory, calling `step(stepper, clock, dir)` for every step
-    /// in time order (ties in stepper order), and total the steps per stepper.
-    pub fn for_each_step(
+    /// The data dictionary's path and version string.
+    pub fn dictionary(&self) -> (&Path, &str) {
+        (&self.dictionary_path, self.dictionary.version())
+    }
+
+    /// Every step of `serial` in time order (ties in stepper order), decoded as it is read.
+    pub fn ordered_steps(
         &self,
         serial: &Path,
-        mut step: impl FnMut(&str, u64, bool) -> std::io::Result<()>,
-    ) -> Result<StreamSummary, Error> {
-        let clock_hz = self.clock_hz()?;
+    ) -> Result<TimeOrderedSteps<'_, BufReader<File>>, Error> {
         let file = File::open(serial).map_err(|source| Error::Input {
             what: "Klipper serial file",
             path: serial.to_path_buf(),
@@ -97,7 +104,18 @@ impl KlipperStream {
         let reader = BufReader::with_capacity(1 << 16, file);
         let decoder = StepDecoder::new(reader, &self.dictionary, self.steppers.clone())
             .map_err(|e| input_error(&self.dictionary_path, e))?;
-        let mut steps = TimeOrderedSteps::new(decoder);
+        Ok(TimeOrderedSteps::new(decoder))
+    }
+
+    /// Decode `serial` in constant memory, calling `step(stepper, clock, dir)` for every step
+    /// in time order (ties in stepper order), and total the steps per stepper.
+    pub fn for_each_step(
+        &self,
+        serial: &Path,
+        mut step: impl FnMut(&str, u64, bool) -> std::io::Result<()>,
+    ) -> Result<StreamSummary, Error> {
+        let clock_hz = self.clock_hz()?;
+        let mut steps = self.ordered_steps(serial)?;
         let (mut first, mut last) = (None, None);
         let mut unnamed;
         let mut write_error = None;
@@ -156,5 +174,68 @@ impl KlipperStream {
             .finish()
             .map_err(|e| Error::io("cannot write", "the step CSV", e))?;
         Ok(summary)
+    }
+}
+
+/// Klipper's steps as the step source of a run: a `.serial` file with the dictionary and
+/// `printer.cfg` it is read with (`run --klipper-serial`).
+#[derive(Debug, Clone)]
+pub struct KlipperSerial {
+    stream: std::sync::Arc<KlipperStream>,
+    serial: PathBuf,
+}
+
+/// Where a run's steps came from when they were Klipper's, and how the dialect compares.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SerialReport {
+    /// `klipper-serial`.
+    pub source: &'static str,
+    pub serial: String,
+    pub dictionary: String,
+    /// The dictionary's version string (the Klipper build the MCU code came from).
+    pub dictionary_version: String,
+    /// Per stepper: the klipper dialect's steps next to Klipper's.
+    pub agreement: SerialAgreement,
+}
+
+impl KlipperSerial {
+    /// Check that the three inputs can be read (the dictionary parsed, the printer.cfg
+    /// steppers mapped, the serial file opened); decoding happens during the run.
+    pub fn open(
+        serial: &Path,
+        dictionary: &Path,
+        printer_cfg: &Path,
+    ) -> Result<KlipperSerial, Error> {
+        let stream = KlipperStream::open(dictionary, printer_cfg)?;
+        stream.clock_hz()?;
+        File::open(serial).map_err(|source| Error::Input {
+            what: "Klipper serial file",
+            path: serial.to_path_buf(),
+            source,
+        })?;
+        Ok(KlipperSerial {
+            stream: std::sync::Arc::new(stream),
+            serial: serial.to_path_buf(),
+        })
+    }
+
+    pub fn stream(&self) -> &KlipperStream {
+        &self.stream
+    }
+
+    pub fn serial_path(&self) -> &Path {
+        &self.serial
+    }
+
+    /// The report of a run that used these steps.
+    pub fn report(&self, agreement: SerialAgreement) -> SerialReport {
+        let (dict, version) = self.stream.dictionary();
+        SerialReport {
+            source: "klipper-serial",
+            serial: self.serial.display().to_string(),
+            dictionary: dict.display().to_string(),
+            dictionary_version: version.to_string(),
+            agreement,
+        }
     }
 }
