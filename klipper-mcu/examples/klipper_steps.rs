@@ -1,9 +1,9 @@
 //! Decodes a klippy batch-mode serial file and prints its steps as a trace, or a summary.
 //!
 //! usage: cargo run --release -p stepflex-klipper-mcu --example klipper_steps --
-//!        klipper.dict printer.cfg OUT.serial [--trace FILE.csv | --time]
+//!        klipper.dict printer.cfg OUT.serial [--trace FILE.csv | --time [DEPTH [PASSES]]]
 //!
-//! `--time` decodes the file (read into memory) 20 times at each depth (blocks only,
+//! `--time` decodes the file (read into memory) 20 times (or PASSES) at each depth (or DEPTH) (blocks only,
 //! runs, steps, merged) and prints the fastest pass and the mean time on the CPU, a quick check without
 //! criterion.
 
@@ -38,10 +38,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if rest.first().map(String::as_str) == Some("--time") {
         let bytes = std::fs::read(serial)?;
         let mb = bytes.len() as f64 / 1e6;
-        for depth in ["blocks", "runs", "steps", "merged", "merged-fe"] {
+        let all = ["blocks", "runs", "steps", "merged", "merged-fe"];
+        let depths: Vec<&str> = match rest.get(1) {
+            Some(d) => vec![d.as_str()],
+            None => all.to_vec(),
+        };
+        let passes: u32 = rest.get(2).map_or(Ok(20), |p| p.parse())?;
+        for depth in depths {
             let mut best = f64::INFINITY;
             let cpu0 = cpu_ns();
-            for _ in 0..20 {
+            for _ in 0..passes {
                 let t = Instant::now();
                 let mut d = StepDecoder::new(&bytes[..], &dict, names.clone())?;
                 let mut sum = 0u64;
@@ -69,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 std::hint::black_box(sum);
                 best = best.min(t.elapsed().as_secs_f64());
             }
-            let cpu = cpu_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 / 20e9);
+            let cpu = cpu_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 / 1e9 / f64::from(passes));
             print!(
                 "{depth:>6}: fastest wall {:.2} ms, {:.0} MB/s",
                 best * 1e3,
