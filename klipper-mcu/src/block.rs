@@ -69,6 +69,20 @@ impl<R: BufRead> BlockReader<R> {
     /// [`sequence`](Self::sequence) describe the block.
     pub fn advance(&mut self) -> Result<bool, DecodeError> {
         self.len = 0;
+        // Fast path: a whole block (not a sync byte) at the front of the reader's buffer is
+        // copied in one piece and checked.
+        if let Ok(avail) = self.reader.fill_buf() {
+            if let Some(&len) = avail.first() {
+                let need = usize::from(len);
+                if len != SYNC && (BLOCK_MIN..=BLOCK_MAX).contains(&need) && avail.len() >= need
+                {
+                    self.buf[..need].copy_from_slice(&avail[..need]);
+                    self.reader.consume(need);
+                    self.block_offset = self.next_offset;
+                    return self.check(need);
+                }
+            }
+        }
         let len = loop {
             let offset = self.next_offset;
             match self
@@ -92,14 +106,6 @@ impl<R: BufRead> BlockReader<R> {
         let need = usize::from(len);
         self.buf[0] = len;
         let mut have = 1;
-        // Fast path: the rest of the block is in the reader's buffer.
-        if let Ok(avail) = self.reader.fill_buf() {
-            if avail.len() >= need - 1 {
-                self.buf[1..need].copy_from_slice(&avail[..need - 1]);
-                self.reader.consume(need - 1);
-                have = need;
-            }
-        }
         while have < need {
             match self.reader.read(&mut self.buf[have..need]) {
                 Ok(0) => return err(DecodeErrorKind::Truncated { have, need }),
@@ -108,6 +114,15 @@ impl<R: BufRead> BlockReader<R> {
                 Err(e) => return err(e.into()),
             }
         }
+        self.check(need)
+    }
+
+    /// Checks the block of `need` bytes in `self.buf` (its first byte at `self.block_offset`)
+    /// and makes it the current one.
+    #[inline]
+    fn check(&mut self, need: usize) -> Result<bool, DecodeError> {
+        let offset = self.block_offset;
+        let err = move |kind| Err(DecodeError::new(offset, kind));
         let seq = self.buf[1];
         if seq & !0x0F != 0x10 {
             return err(DecodeErrorKind::BadSequence { seq });

@@ -238,19 +238,30 @@ impl<'d, R: BufRead> StepDecoder<'d, R> {
     #[inline]
     fn next_message(&mut self) -> Result<Option<StepRun>, DecodeErrorKind> {
         let payload = self.blocks.payload();
-        let id = read_id(payload, &mut self.pos)?;
+        // A local cursor (not `self.pos` through `&mut self`) stays in a register.
+        let mut pos = self.pos;
+        let id = read_id(payload, &mut pos)?;
         self.stats.messages += 1;
         if id == self.ids.queue_step {
-            let at = self.pos;
-            let mut int = || {
-                vlq::decode(payload, &mut self.pos).ok_or_else(|| DecodeErrorKind::Overrun {
+            let at = pos;
+            let ints = (|| {
+                Some((
+                    vlq::decode(payload, &mut pos)?,
+                    vlq::decode(payload, &mut pos)?,
+                    vlq::decode(payload, &mut pos)?,
+                    vlq::decode(payload, &mut pos)? as i32,
+                ))
+            })();
+            self.pos = pos;
+            let Some((oid, interval, count, add)) = ints else {
+                return Err(DecodeErrorKind::Overrun {
                     name: QUEUE_STEP.0.to_string(),
                     at,
-                })
+                });
             };
-            let (oid, interval, count, add) = (int()?, int()?, int()?, int()? as i32);
             return self.queue_step(oid, interval, count, add).map(Some);
         }
+        self.pos = pos;
         let format: &MessageFormat = self
             .dict
             .format_by_id(id)
