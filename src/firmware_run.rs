@@ -165,10 +165,12 @@ pub fn drive<R: BufRead, S: EventSink>(
         DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
         DialectConfig::Klipper(k) => k.step_distances_mm(),
     };
+    let pass_through = matches!(machine, DialectConfig::Stepflex(_)) || !sink.needs_time_order();
     let mut ordered = TimeOrdered {
         inner: sink,
         pending: std::collections::VecDeque::new(),
-        pass_through: matches!(machine, DialectConfig::Stepflex(_)),
+        next_tick: u64::MAX,
+        pass_through,
         hz: f64::from(firmware.timer_hz()),
     };
     let mut sink = TimeLimit {
@@ -315,7 +317,11 @@ pub fn drive<R: BufRead, S: EventSink>(
 struct TimeOrdered<'s, S> {
     inner: &'s mut S,
     pending: std::collections::VecDeque<Mark>,
-    /// Forward marks at once (a firmware that already keeps the order).
+    /// Start tick of the first held mark (`u64::MAX`: none), so that a run of steps before
+    /// it passes with one compare.
+    next_tick: u64,
+    /// Forward marks at once (a firmware that already keeps the order, or a sink that does
+    /// not need it).
     pass_through: bool,
     /// Tick frequency, Hz (for dwell start ticks).
     hz: f64,
@@ -342,6 +348,9 @@ impl<S: EventSink> TimeOrdered<'_, S> {
     /// Deliver every held mark that starts at or before `tick`.
     #[inline]
     fn release_until(&mut self, tick: u64) {
+        if tick < self.next_tick {
+            return;
+        }
         while self.pending.front().is_some_and(|m| m.tick() <= tick) {
             match self.pending.pop_front() {
                 Some(Mark::Block(b)) => self.inner.block(&b),
@@ -349,6 +358,7 @@ impl<S: EventSink> TimeOrdered<'_, S> {
                 None => {}
             }
         }
+        self.next_tick = self.pending.front().map_or(u64::MAX, Mark::tick);
     }
 
     fn release_all(&mut self) {
@@ -363,6 +373,10 @@ impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
         self.inner.step(event);
     }
     fn step_run(&mut self, template: firmware_sim::StepEvent, ticks: &[u64]) {
+        if ticks.last().is_some_and(|&t| t < self.next_tick) {
+            self.inner.step_run(template, ticks);
+            return;
+        }
         let mut rest = ticks;
         while let Some(next) = self.pending.front().map(Mark::tick) {
             let split = rest.partition_point(|&t| t < next);
@@ -381,8 +395,12 @@ impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
         if self.pass_through {
             self.inner.block(block);
         } else {
+            self.next_tick = self.next_tick.min(block.start_tick.0);
             self.pending.push_back(Mark::Block(*block));
         }
+    }
+    fn needs_time_order(&self) -> bool {
+        self.inner.needs_time_order()
     }
     fn dwell(&mut self, dwell: &firmware_sim::DwellEvent) {
         if self.pass_through {
@@ -395,6 +413,7 @@ impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
             .back()
             .map_or(0, Mark::tick)
             .max(ticks_of(dwell.start_s, self.hz));
+        self.next_tick = self.next_tick.min(tick);
         self.pending.push_back(Mark::Dwell(*dwell, tick));
     }
 }
@@ -454,6 +473,9 @@ impl<S: EventSink> EventSink for TimeLimit<'_, S> {
         if self.exceeded.is_none() {
             self.inner.block(block);
         }
+    }
+    fn needs_time_order(&self) -> bool {
+        self.inner.needs_time_order()
     }
     fn dwell(&mut self, dwell: &firmware_sim::DwellEvent) {
         let end_s = dwell.start_s + dwell.duration_s;

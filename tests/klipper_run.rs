@@ -57,12 +57,18 @@ fn the_plant_gets_exactly_klippers_steps() {
             assert_eq!(src["dictionary_version"], "?-20261216_153044-vm");
             assert_eq!(v["steps_sent"], v["steps_received"]);
             let mut sum = 0;
-            for (axis, name) in ["x", "y", "z", "e"]
-                .into_iter()
-                .zip(["stepper_x", "stepper_y", "stepper_z", "extruder"])
-            {
+            for (axis, name) in ["x", "y", "z", "e"].into_iter().zip([
+                "stepper_x",
+                "stepper_y",
+                "stepper_z",
+                "extruder",
+            ]) {
                 let total = expected[name]["total"].as_u64().unwrap();
-                assert_eq!(v["steps"][axis].as_u64(), Some(total), "{program}.{cfg} {name}");
+                assert_eq!(
+                    v["steps"][axis].as_u64(),
+                    Some(total),
+                    "{program}.{cfg} {name}"
+                );
                 sum += total;
                 let a = src["agreement"]["steppers"]
                     .as_array()
@@ -78,7 +84,10 @@ fn the_plant_gets_exactly_klippers_steps() {
                     "{program}.{cfg} {name}: dialect {dialect} vs Klipper {total}"
                 );
                 let d = a["max_position_difference_steps"].as_u64().unwrap();
-                assert!(d <= 2, "{program}.{cfg} {name}: positions differ by {d} steps");
+                assert!(
+                    d <= 2,
+                    "{program}.{cfg} {name}: positions differ by {d} steps"
+                );
             }
             assert_eq!(v["steps_sent"].as_u64(), Some(sum));
         }
@@ -112,7 +121,10 @@ fn a_stream_corrupt_mid_run_is_exit_2_and_leaves_no_output() {
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("offset") && err.contains("bad.serial"), "{err}");
+    assert!(
+        err.contains("offset") && err.contains("bad.serial"),
+        "{err}"
+    );
     assert!(!out_dir.exists(), "no half-written output directory");
 }
 

@@ -142,6 +142,13 @@ pub trait EventSink {
     fn block(&mut self, _block: &PlannedBlock) {}
     /// A dwell.
     fn dwell(&mut self, _dwell: &DwellEvent) {}
+    /// Whether the sink relies on the order contract across axes (steps in tick order, a
+    /// block before its steps). A sink that only counts may answer `false`; a firmware that
+    /// generates each stepper's steps separately (the Klipper dialect) then hands them on
+    /// per stepper, unmerged, which saves the merge. Each axis's own steps stay in order.
+    fn needs_time_order(&self) -> bool {
+        true
+    }
 }
 
 impl<S: EventSink + ?Sized> EventSink for &mut S {
@@ -160,6 +167,10 @@ impl<S: EventSink + ?Sized> EventSink for &mut S {
     #[inline(always)]
     fn dwell(&mut self, dwell: &DwellEvent) {
         (**self).dwell(dwell)
+    }
+    #[inline(always)]
+    fn needs_time_order(&self) -> bool {
+        (**self).needs_time_order()
     }
 }
 

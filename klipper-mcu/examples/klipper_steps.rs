@@ -75,7 +75,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 std::hint::black_box(sum);
                 best = best.min(t.elapsed().as_secs_f64());
             }
-            let cpu = cpu_ns().zip(cpu0).map(|(a, b)| (a - b) as f64 / 1e9 / f64::from(passes));
+            let cpu = cpu_ns()
+                .zip(cpu0)
+                .map(|(a, b)| (a - b) as f64 / 1e9 / f64::from(passes));
             print!(
                 "{depth:>6}: fastest wall {:.2} ms, {:.0} MB/s",
                 best * 1e3,

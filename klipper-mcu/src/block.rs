@@ -74,8 +74,7 @@ impl<R: BufRead> BlockReader<R> {
         if let Ok(avail) = self.reader.fill_buf() {
             if let Some(&len) = avail.first() {
                 let need = usize::from(len);
-                if len != SYNC && (BLOCK_MIN..=BLOCK_MAX).contains(&need) && avail.len() >= need
-                {
+                if len != SYNC && (BLOCK_MIN..=BLOCK_MAX).contains(&need) && avail.len() >= need {
                     self.buf[..need].copy_from_slice(&avail[..need]);
                     self.reader.consume(need);
                     self.block_offset = self.next_offset;

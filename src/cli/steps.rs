@@ -376,6 +376,11 @@ impl EventSink for CsvSink<'_> {
         }
     }
 
+    /// Without a CSV only the firmware's counts are read: any order will do.
+    fn needs_time_order(&self) -> bool {
+        self.writer.is_some()
+    }
+
     #[inline]
     fn step_run(&mut self, template: StepEvent, ticks: &[u64]) {
         // Without a CSV there is nothing to do per step (the firmware counts).

@@ -251,6 +251,100 @@ impl StepperCursor {
         (c, end, ending)
     }
 
+    /// The steps of one monotone sub-piece (position `c₀ + c₁τ + c₂τ²` of the piece starting
+    /// at `t0`, for τ in `ua..ub`, from `qa` to `qb`), into `buf`; `false` when the buffer
+    /// filled first (`t_s` is then the instant of the last step).
+    ///
+    /// All steps of a sub-piece share one direction, so only its first step can meet the
+    /// step+dir+step filter (against the step held from before); after it, each step
+    /// releases the one held before it, which is done here with the held step in a local.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn solve_run<const B: usize>(
+        &mut self,
+        c: [f64; 3],
+        t0: f64,
+        ua: f64,
+        ub: f64,
+        qa: f64,
+        qb: f64,
+        up: bool,
+        line: u32,
+        buf: &mut StepBuf<B>,
+    ) -> bool {
+        let c1 = c[1] + 2.0 * c[2] * ua;
+        let (c2, inv_c1) = (c[2], 1.0 / c1);
+        let (s, dir, offset) = if up {
+            (1.0, 1i8, 0.5 * self.step_mm)
+        } else {
+            (-1.0, -1i8, -0.5 * self.step_mm)
+        };
+        let (hz, step_mm, span, base) = (self.hz, self.step_mm, ub - ua, t0 + ua);
+        let (mut steps, mut last_tick, mut t_last) = (self.steps, self.last_tick, self.t_s);
+        let mut total = self.total_steps;
+        // The held step of this sub-piece, once its first step is through the filter.
+        let mut held: Option<u64> = None;
+        let mut complete = true;
+        loop {
+            let level = steps as f64 * step_mm + offset;
+            if (up && level >= qb) || (!up && level <= qb) {
+                break;
+            }
+            if buf.len == B {
+                complete = false;
+                break;
+            }
+            let dl = level - qa;
+            let u = if c2 == 0.0 {
+                // Constant speed: a line.
+                dl * inv_c1
+            } else {
+                let disc = (c1 * c1 + 4.0 * c2 * dl).max(0.0);
+                let den = c1 + s * sqrt(disc);
+                if den != 0.0 {
+                    2.0 * dl / den
+                } else {
+                    0.0
+                }
+            };
+            let t = base + u.clamp(0.0, span);
+            // Truncation to the clock (t ≥ 0 and far below 2⁶³ ticks: a cast is the floor).
+            let mut tick = (t * hz).max(0.0) as i64 as u64;
+            if tick < last_tick {
+                tick = last_tick;
+            }
+            last_tick = tick;
+            match held {
+                Some(prev) => {
+                    let i = buf.len;
+                    buf.ticks[i] = prev;
+                    buf.dirs[i] = dir;
+                    buf.lines[i] = line;
+                    buf.len = i + 1;
+                    total += 1;
+                    held = Some(tick);
+                }
+                None => {
+                    self.total_steps = total;
+                    self.push_step(tick, dir, line, buf);
+                    total = self.total_steps;
+                    held = self.pending.take().map(|(t, _, _)| t);
+                }
+            }
+            steps += i64::from(dir);
+            // A resumed call restarts from this step's instant.
+            t_last = t;
+        }
+        if let Some(t) = held {
+            self.pending = Some((t, dir, line));
+        }
+        self.steps = steps;
+        self.last_tick = last_tick;
+        self.t_s = t_last;
+        self.total_steps = total;
+        complete
+    }
+
     /// Generate the steps before `t_lim_s` into `buf`; returns false when `buf` filled up first
     /// (call again after draining it). `t_lim_s` must not pass the end of the known motion
     /// minus [`StepperCursor::max_shift_s`].
@@ -263,7 +357,6 @@ impl StepperCursor {
         if self.t_s == f64::NEG_INFINITY {
             self.t_s = q.get(q.first_index()).start_s;
         }
-        let half = 0.5 * self.step_mm;
         while self.t_s < t_lim_s {
             let t0 = self.t_s;
             let (c, seg_end, ending) = self.piece(q, t0);
@@ -289,48 +382,10 @@ impl StepperCursor {
                     } else {
                         qa
                     };
-                    let c1 = c[1] + 2.0 * c[2] * ua;
-                    let inv_c1 = 1.0 / c1;
                     let up = qb > qa;
-                    let s = if up { 1.0 } else { -1.0 };
-                    loop {
-                        let level = if up {
-                            self.steps as f64 * self.step_mm + half
-                        } else {
-                            self.steps as f64 * self.step_mm - half
-                        };
-                        if (up && level >= qb) || (!up && level <= qb) {
-                            break;
-                        }
-                        if buf.is_full() {
-                            // Resume from the last step of this call (`t_s`), or from t0.
-                            return false;
-                        }
-                        let dl = level - qa;
-                        let mut u = if c[2] == 0.0 {
-                            // Constant speed: a line.
-                            dl * inv_c1
-                        } else {
-                            let disc = (c1 * c1 + 4.0 * c[2] * dl).max(0.0);
-                            let den = c1 + s * sqrt(disc);
-                            if den != 0.0 {
-                                2.0 * dl / den
-                            } else {
-                                0.0
-                            }
-                        };
-                        u = u.clamp(0.0, ub - ua);
-                        let t = t0 + ua + u;
-                        // Truncation to the clock (t ≥ 0 here: a cast is the floor).
-                        let mut tick = (t * self.hz).max(0.0) as u64;
-                        if tick < self.last_tick {
-                            tick = self.last_tick;
-                        }
-                        self.last_tick = tick;
-                        self.push_step(tick, if up { 1 } else { -1 }, line, buf);
-                        self.steps += if up { 1 } else { -1 };
-                        // A resumed call restarts from this step's instant.
-                        self.t_s = t;
+                    if !self.solve_run(c, t0, ua, ub, qa, qb, up, line, buf) {
+                        // The buffer is full: resume from the last step (`t_s`), or from t0.
+                        return false;
                     }
                 }
             }

@@ -644,7 +644,11 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
                     bound = bound.min(p.saturating_sub(1));
                 }
             }
-            self.emit_merged(bound, sink);
+            if sink.needs_time_order() {
+                self.emit_merged(bound, sink);
+            } else {
+                self.emit_unmerged(sink);
+            }
             if all_done {
                 break;
             }
@@ -656,6 +660,34 @@ impl<const LA: usize, const TQ: usize> KlipperFirmware<LA, TQ> {
             .min()
             .unwrap_or(0);
         self.trapq.free_before(oldest);
+    }
+
+    /// Hand on every buffered step, stepper by stepper (for a sink that does not need the
+    /// steps of different steppers in time order), as runs of one direction and line.
+    fn emit_unmerged<S: EventSink>(&mut self, sink: &mut S) {
+        for (i, b) in self.bufs.iter_mut().enumerate() {
+            let mut start = b.read;
+            while start < b.len {
+                let (dir, line) = (b.dirs[start], b.lines[start]);
+                let mut end = start + 1;
+                while end < b.len && b.dirs[end] == dir && b.lines[end] == line {
+                    end += 1;
+                }
+                let template = StepEvent {
+                    tick: Ticks(b.ticks[start]),
+                    axis: Axis::ALL[i],
+                    direction: if dir > 0 {
+                        Direction::Positive
+                    } else {
+                        Direction::Negative
+                    },
+                    line,
+                };
+                sink.step_run(template, &b.ticks[start..end]);
+                start = end;
+            }
+            b.read = b.len;
+        }
     }
 
     /// Hand on the buffered steps with tick ≤ `bound`, merged in (tick, stepper) order.
