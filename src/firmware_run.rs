@@ -150,14 +150,11 @@ pub fn drive<R: BufRead, S: EventSink>(
     let name = &settings.source_name;
     let mut error = None;
     let mut early_check_done = false;
-    let step_mm = match machine {
-        DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
-        DialectConfig::Klipper(k) => k.step_distances_mm(),
-    };
+    let step_mm = machine.step_distances_mm();
     let mut ordered = TimeOrdered {
         inner: sink,
         pending: std::collections::VecDeque::new(),
-        pass_through: matches!(machine, DialectConfig::Stepflex(_)),
+        pass_through: !matches!(machine, DialectConfig::Klipper(_)),
         hz: f64::from(firmware.timer_hz()),
     };
     let mut sink = TimeLimit {

@@ -3,7 +3,7 @@
 //!
 //! Each dialect is its own firmware (planner, G-code semantics, step generation) reporting to
 //! the same [`EventSink`] under the same order contract, so the plant and the comparison work
-//! unchanged. A new dialect (Marlin, grbl) adds its firmware, one [`MotionFirmware`] impl and
+//! unchanged. A new dialect adds its firmware, one [`MotionFirmware`] impl and
 //! one variant here.
 
 use crate::config::MachineConfig;
@@ -11,6 +11,7 @@ use crate::error::FirmwareError;
 use crate::events::EventSink;
 use crate::firmware::{Firmware, RunStats};
 use crate::klipper::{KlipperConfig, KlipperFirmware};
+use crate::marlin::{MarlinConfig, MarlinFirmware};
 use gcode::Command;
 
 /// What every dialect's firmware offers the host.
@@ -67,6 +68,25 @@ impl<const LA: usize, const TQ: usize> MotionFirmware for KlipperFirmware<LA, TQ
     }
 }
 
+impl<const N: usize> MotionFirmware for MarlinFirmware<N> {
+    fn timer_hz(&self) -> u32 {
+        MarlinFirmware::timer_hz(self)
+    }
+    fn process<S: EventSink>(
+        &mut self,
+        command: &Command,
+        sink: &mut S,
+    ) -> Result<(), FirmwareError> {
+        MarlinFirmware::process(self, command, sink)
+    }
+    fn finish<S: EventSink>(&mut self, sink: &mut S) -> RunStats {
+        MarlinFirmware::finish(self, sink)
+    }
+    fn stats(&self) -> RunStats {
+        MarlinFirmware::stats(self)
+    }
+}
+
 /// Which firmware behaviour to simulate (`firmware.dialect` of a machine profile).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -77,6 +97,8 @@ pub enum Dialect {
     Stepflex,
     /// Klipper's host and MCU ([`KlipperFirmware`]).
     Klipper,
+    /// Marlin 2.1.x ([`MarlinFirmware`]).
+    Marlin,
 }
 
 /// A dialect with its configuration.
@@ -84,6 +106,7 @@ pub enum Dialect {
 pub enum DialectConfig {
     Stepflex(MachineConfig),
     Klipper(KlipperConfig),
+    Marlin(MarlinConfig),
 }
 
 impl DialectConfig {
@@ -91,6 +114,25 @@ impl DialectConfig {
         match self {
             DialectConfig::Stepflex(_) => Dialect::Stepflex,
             DialectConfig::Klipper(_) => Dialect::Klipper,
+            DialectConfig::Marlin(_) => Dialect::Marlin,
+        }
+    }
+
+    /// Travel per motor step, mm, `[x, y, z, e]` (for CoreXY Klipper, per A/B motor step).
+    pub fn step_distances_mm(&self) -> crate::PerAxis<f64> {
+        match self {
+            DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
+            DialectConfig::Klipper(k) => k.step_distances_mm(),
+            DialectConfig::Marlin(m) => m.machine.axes.map(|a| a.step_mm),
+        }
+    }
+
+    /// Frequency of the step ticks, Hz.
+    pub fn timer_hz(&self) -> u32 {
+        match self {
+            DialectConfig::Stepflex(c) => c.timer_hz,
+            DialectConfig::Klipper(k) => k.mcu_clock_hz,
+            DialectConfig::Marlin(m) => m.machine.timer_hz,
         }
     }
 }
@@ -103,6 +145,7 @@ impl DialectConfig {
 pub enum DialectFirmware {
     Stepflex(Firmware),
     Klipper(KlipperFirmware),
+    Marlin(MarlinFirmware),
 }
 
 impl DialectFirmware {
@@ -110,6 +153,7 @@ impl DialectFirmware {
         match config {
             DialectConfig::Stepflex(c) => DialectFirmware::Stepflex(Firmware::new(c)),
             DialectConfig::Klipper(c) => DialectFirmware::Klipper(KlipperFirmware::new(c)),
+            DialectConfig::Marlin(c) => DialectFirmware::Marlin(MarlinFirmware::new(c)),
         }
     }
 
@@ -117,6 +161,7 @@ impl DialectFirmware {
         match self {
             DialectFirmware::Stepflex(_) => Dialect::Stepflex,
             DialectFirmware::Klipper(_) => Dialect::Klipper,
+            DialectFirmware::Marlin(_) => Dialect::Marlin,
         }
     }
 }
@@ -126,6 +171,7 @@ impl MotionFirmware for DialectFirmware {
         match self {
             DialectFirmware::Stepflex(f) => f.timer_hz(),
             DialectFirmware::Klipper(f) => f.timer_hz(),
+            DialectFirmware::Marlin(f) => f.timer_hz(),
         }
     }
     fn process<S: EventSink>(
@@ -136,18 +182,21 @@ impl MotionFirmware for DialectFirmware {
         match self {
             DialectFirmware::Stepflex(f) => MotionFirmware::process(f, command, sink),
             DialectFirmware::Klipper(f) => MotionFirmware::process(f, command, sink),
+            DialectFirmware::Marlin(f) => MotionFirmware::process(f, command, sink),
         }
     }
     fn finish<S: EventSink>(&mut self, sink: &mut S) -> RunStats {
         match self {
             DialectFirmware::Stepflex(f) => MotionFirmware::finish(f, sink),
             DialectFirmware::Klipper(f) => MotionFirmware::finish(f, sink),
+            DialectFirmware::Marlin(f) => MotionFirmware::finish(f, sink),
         }
     }
     fn stats(&self) -> RunStats {
         match self {
             DialectFirmware::Stepflex(f) => MotionFirmware::stats(f),
             DialectFirmware::Klipper(f) => MotionFirmware::stats(f),
+            DialectFirmware::Marlin(f) => MotionFirmware::stats(f),
         }
     }
 }

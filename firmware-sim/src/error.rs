@@ -17,15 +17,24 @@ pub enum FirmwareError {
     },
     /// A move with a non-finite coordinate.
     InvalidTarget { line: u32, axis: Axis },
+    /// A firmware feature the selected dialect does not simulate.
+    Unsupported { line: u32, what: &'static str },
+    /// A grbl alarm or error, with grbl's own number and message (`error:33`).
+    Grbl {
+        line: u32,
+        code: u8,
+        message: &'static str,
+    },
 }
 
 impl FirmwareError {
     /// Source line of the command that stopped the run.
     pub fn line(&self) -> u32 {
         match *self {
-            FirmwareError::SoftLimit { line, .. } | FirmwareError::InvalidTarget { line, .. } => {
-                line
-            }
+            FirmwareError::SoftLimit { line, .. }
+            | FirmwareError::InvalidTarget { line, .. }
+            | FirmwareError::Unsupported { line, .. }
+            | FirmwareError::Grbl { line, .. } => line,
         }
     }
 }
@@ -52,6 +61,12 @@ impl core::fmt::Display for FirmwareError {
                     axis.name()
                 )
             }
+            FirmwareError::Unsupported { line, what } => write!(f, "line {line}: {what}"),
+            FirmwareError::Grbl {
+                line,
+                code,
+                message,
+            } => write!(f, "line {line}: grbl error:{code}: {message}"),
         }
     }
 }

@@ -12,7 +12,8 @@
 //! on hardware, each [`StepEvent`] drives a [`StepDirPins`].
 //!
 //! Firmware dialects: [`Firmware`] is stepflex's own; [`klipper::KlipperFirmware`] reproduces
-//! Klipper's motion step for step. Both implement [`MotionFirmware`]; [`DialectFirmware`] holds
+//! Klipper's motion step for step; [`marlin::MarlinFirmware`] Marlin 2.1.x's planner, arcs and
+//! stepper ISR. All implement [`MotionFirmware`]; [`DialectFirmware`] holds
 //! the one a [`DialectConfig`] selects.
 #![cfg_attr(not(feature = "std"), no_std)]
 
@@ -25,6 +26,7 @@ pub mod firmware;
 pub mod junction;
 pub mod kinematics;
 pub mod klipper;
+pub mod marlin;
 mod math;
 pub mod pins;
 pub mod planner;
@@ -42,6 +44,7 @@ pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, S
 pub use firmware::{Firmware, RunStats};
 pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
 pub use klipper::{KlipperConfig, KlipperFirmware};
+pub use marlin::{MarlinConfig, MarlinFirmware};
 pub use pins::{NoPin, PinError, StepDirPins};
 pub use planner::Planner;
 pub use stepper::StepGenerator;

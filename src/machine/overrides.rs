@@ -12,6 +12,7 @@ pub fn apply_overrides(
     if assignments.is_empty() {
         return Ok(profile);
     }
+    let old_accel = profile.firmware.acceleration.mm_s2();
     let mut tree = toml::Value::try_from(&profile).expect("a machine profile always serialises");
     for assignment in assignments {
         let fail = |message: String| ProfileError::Override {
@@ -41,11 +42,31 @@ pub fn apply_overrides(
             (_, v) => v,
         };
     }
-    tree.try_into::<MachineProfile>()
+    let mut out = tree
+        .try_into::<MachineProfile>()
         .map_err(|e| ProfileError::Override {
             assignment: assignments.join(" "),
             message: e.to_string(),
-        })
+        })?;
+    // The travel and retract accelerations follow `firmware.acceleration` while they equal it
+    // and are not set themselves.
+    let fw = &mut out.firmware;
+    if let (Some(old), Some(new)) = (old_accel, fw.acceleration.mm_s2()) {
+        let named = |key: &str| {
+            assignments
+                .iter()
+                .any(|a| a.split_once('=').is_some_and(|(k, _)| k.trim() == key))
+        };
+        for (key, v) in [
+            ("firmware.travel_accel_mm_s2", &mut fw.travel_accel_mm_s2),
+            ("firmware.retract_accel_mm_s2", &mut fw.retract_accel_mm_s2),
+        ] {
+            if *v == old && !named(key) {
+                *v = new;
+            }
+        }
+    }
+    Ok(out)
 }
 
 fn parse_value(raw: &str) -> toml::Value {

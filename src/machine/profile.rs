@@ -73,9 +73,10 @@ pub use firmware_sim::TravelLimitPolicy as SoftLimits;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Firmware {
-    /// Whose firmware to simulate: `stepflex` (grbl-style, the default) or `klipper`
+    /// Whose firmware to simulate: `stepflex` (grbl-style, the default), `klipper`
     /// (Klipper v0.13's toolhead, look-ahead, arcs and step times; a `printer.cfg` machine
-    /// gives its own settings, a TOML profile's are mapped onto Klipper's).
+    /// gives its own settings, a TOML profile's are mapped onto Klipper's) or `marlin`
+    /// (Marlin 2.1.x's planner, arcs and stepper ISR, with the keys below).
     #[serde(default)]
     pub dialect: firmware_sim::Dialect,
     pub acceleration: Acceleration,
@@ -88,6 +89,56 @@ pub struct Firmware {
     pub min_pulse_ns: u32,
     /// DIR set-up time before a STEP edge, ns.
     pub dir_setup_ns: u32,
+    /// Marlin's `CLASSIC_JERK`: corner speeds from the per-axis jerks below instead of
+    /// junction deviation (marlin dialect).
+    #[serde(default)]
+    pub classic_jerk: bool,
+    /// Marlin's jerk per axis, mm/s (`M205 X Y Z E`; defaults 10, 10, 0.3, 5).
+    #[serde(default = "default_jerk_xy_mm_s")]
+    pub jerk_x_mm_s: f64,
+    #[serde(default = "default_jerk_xy_mm_s")]
+    pub jerk_y_mm_s: f64,
+    #[serde(default = "default_jerk_z_mm_s")]
+    pub jerk_z_mm_s: f64,
+    #[serde(default = "default_jerk_e_mm_s")]
+    pub jerk_e_mm_s: f64,
+    /// Marlin's `S_CURVE_ACCELERATION` (not simulated: the marlin dialect refuses to run with it).
+    #[serde(default)]
+    pub s_curve_acceleration: bool,
+    /// Marlin's `DEFAULT_MINSEGMENTTIME`, µs: blocks shorter in time are slowed while the
+    /// queue runs low.
+    #[serde(default = "default_min_segment_time_us")]
+    pub min_segment_time_us: u32,
+    /// Lowest feed of a move with E motion, mm/s (Marlin `M205 S`).
+    #[serde(default)]
+    pub min_feedrate_mm_s: f64,
+    /// Lowest feed of a move without E motion, mm/s (Marlin `M205 T`).
+    #[serde(default)]
+    pub min_travel_feedrate_mm_s: f64,
+    /// Acceleration of extruder-only moves, mm/s² (`M204 R`); default: `acceleration`.
+    #[serde(default = "unset_f64")]
+    pub retract_accel_mm_s2: f64,
+    /// Acceleration of moves without E motion, mm/s² (`M204 T`); default: `acceleration`.
+    #[serde(default = "unset_f64")]
+    pub travel_accel_mm_s2: f64,
+}
+
+fn default_jerk_xy_mm_s() -> f64 {
+    10.0
+}
+fn default_jerk_z_mm_s() -> f64 {
+    0.3
+}
+fn default_jerk_e_mm_s() -> f64 {
+    5.0
+}
+fn default_min_segment_time_us() -> u32 {
+    20_000
+}
+/// Marks a key the file left out whose default depends on another key (see
+/// [`MachineProfile::from_toml`]).
+fn unset_f64() -> f64 {
+    f64::NAN
 }
 
 /// Stepper/leadscrew nut response to one step (second order).
@@ -178,8 +229,19 @@ pub struct Frame {
 
 impl MachineProfile {
     /// Parse a profile from TOML text (unknown keys are errors).
+    ///
+    /// `firmware.retract_accel_mm_s2` and `travel_accel_mm_s2` left out take the value of
+    /// `firmware.acceleration` (X's `max_accel_mm_s2` when that is `"none"`).
     pub fn from_toml(text: &str) -> Result<Self, String> {
-        toml::from_str(text).map_err(|e| one_line(text, &e))
+        let mut p: MachineProfile = toml::from_str(text).map_err(|e| one_line(text, &e))?;
+        let fw = &mut p.firmware;
+        let accel = fw.acceleration.mm_s2().unwrap_or(p.axes.x.max_accel_mm_s2);
+        for v in [&mut fw.retract_accel_mm_s2, &mut fw.travel_accel_mm_s2] {
+            if v.is_nan() {
+                *v = accel;
+            }
+        }
+        Ok(p)
     }
 
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use firmware_sim::{Dialect, DialectConfig, KlipperConfig};
+use firmware_sim::{Dialect, DialectConfig, KlipperConfig, MarlinConfig};
 
 use super::klipper_cfg::{read_printer_cfg, KlipperMachine};
 use super::{apply_overrides, load, validate, MachineProfile, ProfileError};
@@ -120,15 +120,13 @@ impl Machine {
                 Some(k) => k.config,
                 None => klipper_from_profile(&self.profile),
             }),
+            Dialect::Marlin => DialectConfig::Marlin(marlin_from_profile(&self.profile)),
         }
     }
 
     /// Frequency of the firmware's step ticks, Hz.
     pub fn timer_hz(&self) -> u32 {
-        match self.dialect_config() {
-            DialectConfig::Stepflex(c) => c.timer_hz,
-            DialectConfig::Klipper(k) => k.mcu_clock_hz,
-        }
+        self.dialect_config().timer_hz()
     }
 
     /// What a printer.cfg gave (Klipper settings, pressure advance, ignored sections).
@@ -224,6 +222,34 @@ pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
     k.extruder.step_distance_mm = p.axes.e.step_mm;
     k.mcu_clock_hz = u32::try_from(p.firmware.timer_hz).unwrap_or(u32::MAX);
     k
+}
+
+/// Marlin's settings for a profile run with `firmware.dialect = "marlin"`: the profile's axes,
+/// timer, pulse timing and soft limits; `acceleration` as `M204 P` (X's `max_accel_mm_s2`
+/// when it is `"none"`: Marlin always accelerates), `travel_accel_mm_s2` and
+/// `retract_accel_mm_s2` as `M204 T R`, `junction_deviation_mm` as `M205 J`, the minimum feeds
+/// as `M205 S T`, and the Marlin keys (`classic_jerk`, `jerk_*_mm_s`, `min_segment_time_us`,
+/// `s_curve_acceleration`); every other option at its Marlin 2.1.x default
+/// ([`MarlinConfig::from_machine`]).
+pub fn marlin_from_profile(p: &MachineProfile) -> MarlinConfig {
+    let fw = &p.firmware;
+    let mut machine = p.firmware_config();
+    machine.acceleration_mode = firmware_sim::AccelerationMode::Trapezoid;
+    machine.travel_accel_mm_s2 = fw.travel_accel_mm_s2;
+    machine.retract_accel_mm_s2 = fw.retract_accel_mm_s2;
+    machine.min_feed_mm_s = fw.min_feedrate_mm_s;
+    machine.min_travel_feed_mm_s = fw.min_travel_feedrate_mm_s;
+    let mut m = MarlinConfig::from_machine(machine);
+    m.classic_jerk = fw.classic_jerk;
+    m.jerk_mm_s = [
+        fw.jerk_x_mm_s,
+        fw.jerk_y_mm_s,
+        fw.jerk_z_mm_s,
+        fw.jerk_e_mm_s,
+    ];
+    m.s_curve_acceleration = fw.s_curve_acceleration;
+    m.min_segment_time_us = fw.min_segment_time_us;
+    m
 }
 
 impl From<Machine> for MachineProfile {
