@@ -10,6 +10,7 @@ use crate::config::MachineConfig;
 use crate::error::FirmwareError;
 use crate::events::EventSink;
 use crate::firmware::{Firmware, RunStats};
+use crate::grbl::{GrblConfig, GrblFirmware};
 use crate::klipper::{KlipperConfig, KlipperFirmware};
 use crate::marlin::{MarlinConfig, MarlinFirmware};
 use gcode::Command;
@@ -87,6 +88,25 @@ impl<const N: usize> MotionFirmware for MarlinFirmware<N> {
     }
 }
 
+impl MotionFirmware for GrblFirmware {
+    fn timer_hz(&self) -> u32 {
+        GrblFirmware::timer_hz(self)
+    }
+    fn process<S: EventSink>(
+        &mut self,
+        command: &Command,
+        sink: &mut S,
+    ) -> Result<(), FirmwareError> {
+        GrblFirmware::process(self, command, sink)
+    }
+    fn finish<S: EventSink>(&mut self, sink: &mut S) -> RunStats {
+        GrblFirmware::finish(self, sink)
+    }
+    fn stats(&self) -> RunStats {
+        GrblFirmware::stats(self)
+    }
+}
+
 /// Which firmware behaviour to simulate (`firmware.dialect` of a machine profile).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -99,6 +119,8 @@ pub enum Dialect {
     Klipper,
     /// Marlin 2.1.x ([`MarlinFirmware`]).
     Marlin,
+    /// grbl 1.1 ([`GrblFirmware`]).
+    Grbl,
 }
 
 /// A dialect with its configuration.
@@ -107,6 +129,7 @@ pub enum DialectConfig {
     Stepflex(MachineConfig),
     Klipper(KlipperConfig),
     Marlin(MarlinConfig),
+    Grbl(GrblConfig),
 }
 
 impl DialectConfig {
@@ -115,6 +138,7 @@ impl DialectConfig {
             DialectConfig::Stepflex(_) => Dialect::Stepflex,
             DialectConfig::Klipper(_) => Dialect::Klipper,
             DialectConfig::Marlin(_) => Dialect::Marlin,
+            DialectConfig::Grbl(_) => Dialect::Grbl,
         }
     }
 
@@ -124,6 +148,7 @@ impl DialectConfig {
             DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
             DialectConfig::Klipper(k) => k.step_distances_mm(),
             DialectConfig::Marlin(m) => m.machine.axes.map(|a| a.step_mm),
+            DialectConfig::Grbl(g) => g.machine.axes.map(|a| a.step_mm),
         }
     }
 
@@ -133,6 +158,7 @@ impl DialectConfig {
             DialectConfig::Stepflex(c) => c.timer_hz,
             DialectConfig::Klipper(k) => k.mcu_clock_hz,
             DialectConfig::Marlin(m) => m.machine.timer_hz,
+            DialectConfig::Grbl(g) => g.machine.timer_hz,
         }
     }
 }
@@ -146,6 +172,7 @@ pub enum DialectFirmware {
     Stepflex(Firmware),
     Klipper(KlipperFirmware),
     Marlin(MarlinFirmware),
+    Grbl(GrblFirmware),
 }
 
 impl DialectFirmware {
@@ -154,6 +181,7 @@ impl DialectFirmware {
             DialectConfig::Stepflex(c) => DialectFirmware::Stepflex(Firmware::new(c)),
             DialectConfig::Klipper(c) => DialectFirmware::Klipper(KlipperFirmware::new(c)),
             DialectConfig::Marlin(c) => DialectFirmware::Marlin(MarlinFirmware::new(c)),
+            DialectConfig::Grbl(c) => DialectFirmware::Grbl(GrblFirmware::new(c)),
         }
     }
 
@@ -162,6 +190,7 @@ impl DialectFirmware {
             DialectFirmware::Stepflex(_) => Dialect::Stepflex,
             DialectFirmware::Klipper(_) => Dialect::Klipper,
             DialectFirmware::Marlin(_) => Dialect::Marlin,
+            DialectFirmware::Grbl(_) => Dialect::Grbl,
         }
     }
 }
@@ -172,6 +201,7 @@ impl MotionFirmware for DialectFirmware {
             DialectFirmware::Stepflex(f) => f.timer_hz(),
             DialectFirmware::Klipper(f) => f.timer_hz(),
             DialectFirmware::Marlin(f) => f.timer_hz(),
+            DialectFirmware::Grbl(f) => f.timer_hz(),
         }
     }
     fn process<S: EventSink>(
@@ -183,6 +213,7 @@ impl MotionFirmware for DialectFirmware {
             DialectFirmware::Stepflex(f) => MotionFirmware::process(f, command, sink),
             DialectFirmware::Klipper(f) => MotionFirmware::process(f, command, sink),
             DialectFirmware::Marlin(f) => MotionFirmware::process(f, command, sink),
+            DialectFirmware::Grbl(f) => MotionFirmware::process(f, command, sink),
         }
     }
     fn finish<S: EventSink>(&mut self, sink: &mut S) -> RunStats {
@@ -190,6 +221,7 @@ impl MotionFirmware for DialectFirmware {
             DialectFirmware::Stepflex(f) => MotionFirmware::finish(f, sink),
             DialectFirmware::Klipper(f) => MotionFirmware::finish(f, sink),
             DialectFirmware::Marlin(f) => MotionFirmware::finish(f, sink),
+            DialectFirmware::Grbl(f) => MotionFirmware::finish(f, sink),
         }
     }
     fn stats(&self) -> RunStats {
@@ -197,6 +229,7 @@ impl MotionFirmware for DialectFirmware {
             DialectFirmware::Stepflex(f) => MotionFirmware::stats(f),
             DialectFirmware::Klipper(f) => MotionFirmware::stats(f),
             DialectFirmware::Marlin(f) => MotionFirmware::stats(f),
+            DialectFirmware::Grbl(f) => MotionFirmware::stats(f),
         }
     }
 }

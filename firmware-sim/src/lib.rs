@@ -13,7 +13,8 @@
 //!
 //! Firmware dialects: [`Firmware`] is stepflex's own; [`klipper::KlipperFirmware`] reproduces
 //! Klipper's motion step for step; [`marlin::MarlinFirmware`] Marlin 2.1.x's planner, arcs and
-//! stepper ISR. All implement [`MotionFirmware`]; [`DialectFirmware`] holds
+//! stepper ISR; [`grbl::GrblFirmware`] grbl 1.1's planner, arcs and AMASS step generator. All
+//! implement [`MotionFirmware`]; [`DialectFirmware`] holds
 //! the one a [`DialectConfig`] selects.
 #![cfg_attr(not(feature = "std"), no_std)]
 
@@ -23,6 +24,7 @@ pub mod dialect;
 pub mod error;
 pub mod events;
 pub mod firmware;
+pub mod grbl;
 pub mod junction;
 pub mod kinematics;
 pub mod klipper;
@@ -42,6 +44,7 @@ pub use error::FirmwareError;
 pub use events::RecordingSink;
 pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, StepEvent};
 pub use firmware::{Firmware, RunStats};
+pub use grbl::{GrblConfig, GrblFirmware};
 pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
 pub use klipper::{KlipperConfig, KlipperFirmware};
 pub use marlin::{MarlinConfig, MarlinFirmware};

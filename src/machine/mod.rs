@@ -12,7 +12,9 @@ mod validate;
 pub use overrides::apply_overrides;
 pub use presets::{preset, preset_names, preset_toml, DEFAULT_PRESET};
 pub use profile::*;
-pub use resolved::{klipper_from_profile, marlin_from_profile, Machine, PRINTER_CFG_BASE};
+pub use resolved::{
+    grbl_from_profile, klipper_from_profile, marlin_from_profile, Machine, PRINTER_CFG_BASE,
+};
 pub use validate::validate;
 
 use std::path::Path;

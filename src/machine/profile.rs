@@ -76,7 +76,8 @@ pub struct Firmware {
     /// Whose firmware to simulate: `stepflex` (grbl-style, the default), `klipper`
     /// (Klipper v0.13's toolhead, look-ahead, arcs and step times; a `printer.cfg` machine
     /// gives its own settings, a TOML profile's are mapped onto Klipper's) or `marlin`
-    /// (Marlin 2.1.x's planner, arcs and stepper ISR, with the keys below).
+    /// (Marlin 2.1.x's planner, arcs and stepper ISR, with the keys below) or `grbl` (grbl 1.1's
+    /// planner, arcs, error 33 and AMASS step generator; the axes are its `$` settings).
     #[serde(default)]
     pub dialect: firmware_sim::Dialect,
     pub acceleration: Acceleration,

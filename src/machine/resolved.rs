@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use firmware_sim::{Dialect, DialectConfig, KlipperConfig, MarlinConfig};
+use firmware_sim::{Dialect, DialectConfig, GrblConfig, KlipperConfig, MarlinConfig};
 
 use super::klipper_cfg::{read_printer_cfg, KlipperMachine};
 use super::{apply_overrides, load, validate, MachineProfile, ProfileError};
@@ -121,6 +121,7 @@ impl Machine {
                 None => klipper_from_profile(&self.profile),
             }),
             Dialect::Marlin => DialectConfig::Marlin(marlin_from_profile(&self.profile)),
+            Dialect::Grbl => DialectConfig::Grbl(grbl_from_profile(&self.profile)),
         }
     }
 
@@ -250,6 +251,17 @@ pub fn marlin_from_profile(p: &MachineProfile) -> MarlinConfig {
     m.s_curve_acceleration = fw.s_curve_acceleration;
     m.min_segment_time_us = fw.min_segment_time_us;
     m
+}
+
+/// grbl's settings for a profile run with `firmware.dialect = "grbl"`: the axes as the `$`
+/// settings (steps, `max_velocity_mm_s` as `$11x`, `max_accel_mm_s2` as `$12x`, travel),
+/// `junction_deviation_mm` as `$11`, `arc_tolerance_mm` as `$12`; `acceleration` is not used
+/// (grbl accelerates every move at its axes' limits); every other option at its grbl 1.1
+/// default ([`GrblConfig::from_machine`]).
+pub fn grbl_from_profile(p: &MachineProfile) -> GrblConfig {
+    let mut machine = p.firmware_config();
+    machine.acceleration_mode = firmware_sim::AccelerationMode::Trapezoid;
+    GrblConfig::from_machine(machine)
 }
 
 impl From<Machine> for MachineProfile {

@@ -1,0 +1,212 @@
+//! The four firmware dialects on the same machines: `--set firmware.dialect=…` switches the
+//! firmware on any profile; Marlin's print time checked against PrusaSlicer's own Marlin
+//! emulation; every corpus file under every dialect, with its slicer estimate (the table is
+//! printed: `cargo test --test dialects -- --nocapture`).
+
+use std::path::PathBuf;
+
+mod common;
+#[path = "common/slicer_estimate.rs"]
+mod slicer_estimate;
+
+use common::{corpus_dir, example, json_of};
+use firmware_sim::Dialect;
+use slicer_estimate::{line_of, slicer_estimate, Estimate, Timing};
+use stepflex::{firmware_only, Input, Machine};
+
+const DIALECTS: [(&str, Dialect); 4] = [
+    ("stepflex", Dialect::Stepflex),
+    ("klipper", Dialect::Klipper),
+    ("marlin", Dialect::Marlin),
+    ("grbl", Dialect::Grbl),
+];
+
+#[test]
+fn dialect_override_switches_the_firmware_on_every_preset() {
+    for preset in stepflex::machine::preset_names() {
+        for (name, dialect) in DIALECTS {
+            let m = Machine::load_with(preset, &[format!("firmware.dialect={name}")])
+                .unwrap_or_else(|e| panic!("{preset} with {name}: {e}"));
+            assert_eq!(m.dialect_config().dialect(), dialect, "{preset}");
+        }
+    }
+}
+
+/// The marlin dialect's keys are in the serialised profile (so `--set` reaches them) and
+/// reach Marlin's configuration.
+#[test]
+fn marlin_keys_reach_the_marlin_config() {
+    let m = Machine::load_with(
+        "modern-cartesian",
+        &[
+            "firmware.dialect=marlin".into(),
+            "firmware.classic_jerk=true".into(),
+            "firmware.jerk_x_mm_s=7".into(),
+            "firmware.min_segment_time_us=5000".into(),
+            "firmware.travel_accel_mm_s2=1234".into(),
+            "firmware.min_feedrate_mm_s=2".into(),
+        ],
+    )
+    .unwrap();
+    let firmware_sim::DialectConfig::Marlin(c) = m.dialect_config() else {
+        panic!("not marlin");
+    };
+    assert!(c.classic_jerk);
+    assert_eq!(c.jerk_mm_s, [7.0, 10.0, 0.3, 5.0]);
+    assert_eq!(c.min_segment_time_us, 5000);
+    assert_eq!(c.machine.travel_accel_mm_s2, 1234.0);
+    // Retract acceleration defaults to `acceleration`, and follows it when that is set.
+    assert_eq!(c.machine.retract_accel_mm_s2, 3000.0);
+    assert_eq!(c.machine.min_feed_mm_s, 2.0);
+    let m = Machine::load_with("modern-cartesian", &["firmware.acceleration=800".into()]).unwrap();
+    assert_eq!(m.profile().firmware.retract_accel_mm_s2, 800.0);
+    assert_eq!(m.profile().firmware.travel_accel_mm_s2, 800.0);
+}
+
+/// The issue's check: `stepflex steps prusaslicer-2.7.4-screw-arcfit.gcode --machine
+/// modern-cartesian --set firmware.dialect=marlin --set firmware.classic_jerk=true --json`
+/// within 3 % of the header's "estimated printing time (normal mode) = 31m 3s". PrusaSlicer
+/// estimates by emulating Marlin's classic-jerk planner with the limits its file sets
+/// (M201 X500 Y500, M203, M204 P500 R1000 T500, M205 X8 Y8 Z0.4 E5).
+#[test]
+fn marlin_print_time_within_3_percent_of_prusaslicer() {
+    let Some(dir) = corpus_dir() else {
+        return;
+    };
+    let file = dir.join("prusaslicer-2.7.4-screw-arcfit.gcode");
+    let v = json_of(
+        "steps",
+        &[
+            file.to_str().unwrap(),
+            "--machine",
+            "modern-cartesian",
+            "--set",
+            "firmware.dialect=marlin",
+            "--set",
+            "firmware.classic_jerk=true",
+        ],
+    );
+    let planned = v["print_time_s"].as_f64().unwrap();
+    let slicer = 31.0 * 60.0 + 3.0;
+    let ratio = planned / slicer;
+    println!("marlin classic jerk: {planned:.1} s, PrusaSlicer {slicer} s, ratio {ratio:.4}");
+    assert!((ratio - 1.0).abs() <= 0.03, "{planned} s vs {slicer} s");
+}
+
+/// The examples run under every dialect on the same machine, and the straight-line rectangle
+/// moves every motor by the same number of steps whatever the firmware.
+#[test]
+fn examples_run_under_every_dialect() {
+    for file in ["rectangle.gcode", "circle.gcode"] {
+        let path = example(file);
+        let mut xy_steps = Vec::new();
+        for (name, _) in DIALECTS {
+            let v = json_of(
+                "steps",
+                &[
+                    path.to_str().unwrap(),
+                    "--machine",
+                    "modern-cartesian",
+                    "--set",
+                    &format!("firmware.dialect={name}"),
+                ],
+            );
+            assert!(v["print_time_s"].as_f64().unwrap() > 0.0, "{file} {name}");
+            xy_steps.push((name, v["steps"]["x"].as_u64(), v["steps"]["y"].as_u64()));
+        }
+        if file == "rectangle.gcode" {
+            for s in &xy_steps[1..] {
+                assert_eq!((s.1, s.2), (xy_steps[0].1, xy_steps[0].2), "{file}: {s:?}");
+            }
+        }
+    }
+}
+
+/// Every corpus file under every dialect (modern-cartesian, soft limits off, the file's own
+/// limits), next to the slicer's estimate; each run must succeed. The printed table is the
+/// per-file comparison of the issue.
+#[test]
+fn corpus_print_times_per_dialect() {
+    let Some(dir) = corpus_dir() else {
+        return;
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "gcode"))
+        .collect();
+    files.sort();
+    let variants: [(&str, &[&str]); 5] = [
+        ("stepflex", &["firmware.dialect=stepflex"]),
+        ("klipper", &["firmware.dialect=klipper"]),
+        (
+            "marlin-cj",
+            &["firmware.dialect=marlin", "firmware.classic_jerk=true"],
+        ),
+        ("marlin-jd", &["firmware.dialect=marlin"]),
+        ("grbl", &["firmware.dialect=grbl"]),
+    ];
+    print!("| file | slicer s |");
+    for (v, _) in variants {
+        print!(" {v} |");
+    }
+    println!();
+    for path in &files {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let text = String::from_utf8_lossy(&std::fs::read(path).unwrap()).into_owned();
+        let estimate = slicer_estimate(&text);
+        let section = match &estimate {
+            Some(Estimate {
+                section: Some((a, b)),
+                ..
+            }) => Some((line_of(&text, a).unwrap(), line_of(&text, b).unwrap())),
+            _ => None,
+        };
+        let mut row = format!(
+            "| {name} | {} |",
+            estimate
+                .as_ref()
+                .map_or("-".to_string(), |e| format!("{:.0}", e.seconds))
+        );
+        for (variant, sets) in variants {
+            let mut all: Vec<String> = vec!["firmware.soft_limits=off".into()];
+            all.extend(sets.iter().map(|s| s.to_string()));
+            let machine = Machine::load_with("modern-cartesian", &all).unwrap();
+            let mut sink = Timing {
+                section,
+                ..Timing::default()
+            };
+            let outcome = firmware_only(
+                &machine,
+                Input::open(path).unwrap(),
+                gcode::Options::default(),
+                &mut sink,
+            );
+            let cell = match outcome {
+                Ok(o) => {
+                    let planned = match (sink.section_start_s, sink.section_end_s) {
+                        (Some(a), Some(b)) if section.is_some() => b - a,
+                        _ => o.stats.print_time_s,
+                    };
+                    match &estimate {
+                        Some(e) => format!(
+                            "{planned:.0} ({:+.1} %)",
+                            100.0 * (planned / e.seconds - 1.0)
+                        ),
+                        None => format!("{planned:.0}"),
+                    }
+                }
+                // grbl refuses what grbl refuses (E words on a 3-axis controller, error 33
+                // arcs); every other dialect must run every file.
+                Err(e) if variant == "grbl" => format!("refused: {}", short(&e.to_string())),
+                Err(e) => panic!("{name} under {variant}: {e}"),
+            };
+            row.push_str(&format!(" {cell} |"));
+        }
+        println!("{row}");
+    }
+}
+
+fn short(message: &str) -> String {
+    message.chars().take(60).collect()
+}
