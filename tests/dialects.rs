@@ -176,12 +176,23 @@ fn corpus_print_times_per_dialect() {
                 section,
                 ..Timing::default()
             };
-            let outcome = firmware_only(
-                &machine,
-                Input::open(path).unwrap(),
-                gcode::Options::default(),
-                &mut sink,
-            );
+            let path: PathBuf = path.clone();
+            // A big stack: the Klipper dialect's queues are built inline before being boxed.
+            let file = path.clone();
+            let (outcome, sink) = std::thread::Builder::new()
+                .stack_size(256 << 20)
+                .spawn(move || {
+                    let outcome = firmware_only(
+                        &machine,
+                        Input::open(&file).unwrap(),
+                        gcode::Options::default(),
+                        &mut sink,
+                    );
+                    (outcome, sink)
+                })
+                .unwrap()
+                .join()
+                .unwrap();
             let cell = match outcome {
                 Ok(o) => {
                     let planned = match (sink.section_start_s, sink.section_end_s) {
@@ -196,9 +207,12 @@ fn corpus_print_times_per_dialect() {
                         None => format!("{planned:.0}"),
                     }
                 }
-                // grbl refuses what grbl refuses (E words on a 3-axis controller, error 33
-                // arcs); every other dialect must run every file.
-                Err(e) if variant == "grbl" => format!("refused: {}", short(&e.to_string())),
+                // grbl refuses error-33 arcs; Klipper its position_min/max ranges, which
+                // `soft_limits = "off"` does not lift. The stepflex and Marlin dialects must
+                // run every file.
+                Err(e) if variant == "grbl" || variant == "klipper" => {
+                    format!("refused: {}", short(&e.to_string()))
+                }
                 Err(e) => panic!("{name} under {variant}: {e}"),
             };
             row.push_str(&format!(" {cell} |"));
@@ -207,6 +221,30 @@ fn corpus_print_times_per_dialect() {
     }
 }
 
+/// The message after the file name.
 fn short(message: &str) -> String {
-    message.chars().take(60).collect()
+    let m = message.split(".gcode: ").last().unwrap_or(message);
+    m.chars().take(70).collect()
+}
+
+/// The corpus's CNC files (`cnc-*.gcode`) run under the `grbl` preset.
+#[test]
+fn cnc_corpus_runs_under_the_grbl_preset() {
+    let Some(dir) = corpus_dir() else {
+        return;
+    };
+    let mut found = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        if !(name.starts_with("cnc-") && name.ends_with(".gcode")) {
+            continue;
+        }
+        found += 1;
+        let v = json_of("steps", &[path.to_str().unwrap(), "--machine", "grbl"]);
+        assert_eq!(v["gcode_errors"].as_u64(), Some(0), "{name}");
+        assert!(v["print_time_s"].as_f64().unwrap() > 0.0, "{name}");
+        assert!(v["arcs"].as_u64().unwrap() > 0, "{name}: its arcs ran");
+    }
+    assert!(found > 0, "no cnc-*.gcode in {}", dir.display());
 }

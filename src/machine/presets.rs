@@ -18,6 +18,7 @@ const PRESETS: &[(&str, &str)] = &[
         "modern-cartesian",
         include_str!("presets/modern-cartesian.toml"),
     ),
+    ("grbl", include_str!("presets/grbl.toml")),
 ];
 
 /// Names of the built-in presets, default first.
