@@ -30,7 +30,7 @@ use crate::error::FirmwareError;
 use crate::events::{DwellEvent, EventSink, PlannedBlock};
 use crate::firmware::RunStats;
 use crate::kinematics::{position_to_array, Axis, PerAxis, AXIS_COUNT};
-use crate::marlin::junction::junction_deviation_v2;
+use crate::marlin::junction::{junction_deviation_v2, JunctionDeviation};
 use crate::marlin::planner::{MarlinBlock, MarlinPlanner, ReadyMarlinBlock};
 use crate::math::{round_half_up, sqrt};
 use crate::ticks::Ticks;
@@ -332,19 +332,16 @@ impl GrblFirmware {
                     crate::junction::deviation_from_square_corner_mm(velocity_mm_s, accel)
                 }
             };
-            junction_deviation_v2(
-                &self.previous_unit,
-                &unit,
-                f64::INFINITY,
-                &axes.map(|a| a.max_accel_mm_s2),
+            let jd = JunctionDeviation {
                 deviation_mm,
-                millimeters,
-                false,
+                max_accel_mm_s2: axes.map(|a| a.max_accel_mm_s2),
+                handle_small_segments: false,
                 min_v2,
-            )
-            .max(min_v2)
-            .min(nominal * nominal)
-            .min(self.previous_nominal_mm_s * self.previous_nominal_mm_s)
+            };
+            junction_deviation_v2(&self.previous_unit, &unit, f64::INFINITY, millimeters, &jd)
+                .max(min_v2)
+                .min(nominal * nominal)
+                .min(self.previous_nominal_mm_s * self.previous_nominal_mm_s)
         };
         self.previous_unit = unit;
         self.previous_nominal_mm_s = nominal;

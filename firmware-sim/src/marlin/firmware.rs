@@ -39,7 +39,7 @@ use gcode::{AxisValues, Code, Command, CommandKind, Geometry, LimitChange, MoveK
 
 use super::arcs::MarlinArc;
 use super::config::MarlinConfig;
-use super::junction::{classic_jerk_mm_s, junction_deviation_v2};
+use super::junction::{classic_jerk_mm_s, junction_deviation_v2, JunctionDeviation};
 use super::planner::{MarlinBlock, MarlinPlanner, ReadyMarlinBlock};
 use super::stepper::MarlinStepper;
 
@@ -497,19 +497,15 @@ impl<const N: usize> MarlinFirmware<N> {
                         crate::junction::deviation_from_square_corner_mm(velocity_mm_s, accel)
                     }
                 };
-                let max_accel = axes.map(|a| a.max_accel_mm_s2);
-                junction_deviation_v2(
-                    &self.previous_unit,
-                    &unit,
-                    accel,
-                    &max_accel,
+                let jd = JunctionDeviation {
                     deviation_mm,
-                    millimeters,
-                    c.jd_handle_small_segments,
+                    max_accel_mm_s2: axes.map(|a| a.max_accel_mm_s2),
+                    handle_small_segments: c.jd_handle_small_segments,
                     min_v2,
-                )
-                .min(nominal * nominal)
-                .min(self.previous_nominal_mm_s * self.previous_nominal_mm_s)
+                };
+                junction_deviation_v2(&self.previous_unit, &unit, accel, millimeters, &jd)
+                    .min(nominal * nominal)
+                    .min(self.previous_nominal_mm_s * self.previous_nominal_mm_s)
             };
             self.previous_unit = unit;
             v2

@@ -109,18 +109,35 @@ pub fn junction_theta_rad(cos_theta: f64) -> f64 {
     core::f64::consts::FRAC_PI_2 + neg * asinx
 }
 
-/// Junction-deviation speed squared at the junction of `prev_unit` → `unit`, mm²/s², before
-/// the caps by both nominal speeds and the minimum planner speed.
+/// The settings a junction-deviation corner speed depends on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JunctionDeviation {
+    /// Junction deviation δ, mm.
+    pub deviation_mm: f64,
+    /// Every axis' maximum acceleration, mm/s².
+    pub max_accel_mm_s2: PerAxis<f64>,
+    /// `JD_HANDLE_SMALL_SEGMENTS`.
+    pub handle_small_segments: bool,
+    /// Speed squared of a reversal, mm²/s².
+    pub min_v2: f64,
+}
+
+/// Junction-deviation speed squared at the junction of `prev_unit` → `unit` for a block of
+/// `block_mm` at `accel_mm_s2` (`f64::INFINITY`: the axes' limits only, as grbl), mm²/s²,
+/// before the caps by both nominal speeds and the minimum planner speed.
 pub fn junction_deviation_v2(
     prev_unit: &PerAxis<f64>,
     unit: &PerAxis<f64>,
     accel_mm_s2: f64,
-    max_accel_mm_s2: &PerAxis<f64>,
-    deviation_mm: f64,
     block_mm: f64,
-    handle_small_segments: bool,
-    min_v2: f64,
+    jd: &JunctionDeviation,
 ) -> f64 {
+    let JunctionDeviation {
+        deviation_mm,
+        max_accel_mm_s2,
+        handle_small_segments,
+        min_v2,
+    } = *jd;
     let mut cos_theta = 0.0;
     for i in 0..AXIS_COUNT {
         cos_theta -= prev_unit[i] * unit[i];
