@@ -248,3 +248,37 @@ fn cnc_corpus_runs_under_the_grbl_preset() {
     }
     assert!(found > 0, "no cnc-*.gcode in {}", dir.display());
 }
+
+/// `stepflex machine show` documents the firmware keys of every dialect, and what it prints
+/// is still a profile that loads back.
+#[test]
+fn machine_show_documents_the_dialect_keys() {
+    let out = common::stepflex()
+        .args(["machine", "show", "modern-cartesian"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for key in [
+        "dialect",
+        "classic_jerk",
+        "jerk_x_mm_s",
+        "min_segment_time_us",
+        "retract_accel_mm_s2",
+        "travel_accel_mm_s2",
+        "s_curve_acceleration",
+    ] {
+        let at = text
+            .lines()
+            .position(|l| l.starts_with(&format!("{key} =")))
+            .unwrap_or_else(|| panic!("{key} missing"));
+        let doc = text.lines().nth(at - 1).unwrap();
+        assert!(doc.starts_with("# "), "{key}: no doc line above it");
+    }
+    assert!(text.contains("\"marlin\"") && text.contains("\"grbl\""));
+    let back = stepflex::machine::MachineProfile::from_toml(&text).unwrap();
+    assert_eq!(
+        back,
+        *Machine::preset("modern-cartesian").unwrap().profile()
+    );
+}

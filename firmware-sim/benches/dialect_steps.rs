@@ -44,7 +44,10 @@ fn configs() -> Vec<(&'static str, DialectConfig)> {
     classic.classic_jerk = true;
     vec![
         ("stepflex", DialectConfig::Stepflex(m)),
-        ("marlin-jd", DialectConfig::Marlin(MarlinConfig::from_machine(m))),
+        (
+            "marlin-jd",
+            DialectConfig::Marlin(MarlinConfig::from_machine(m)),
+        ),
         ("marlin-classic-jerk", DialectConfig::Marlin(classic)),
         ("grbl", DialectConfig::Grbl(GrblConfig::from_machine(m))),
     ]

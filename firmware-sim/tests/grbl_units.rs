@@ -140,3 +140,34 @@ fn amass_minor_axis_steps_between_major_steps() {
     assert!(between >= 4, "{between} of 7 Y steps between X steps");
     assert!(sink.steps.windows(2).all(|w| w[0].tick <= w[1].tick));
 }
+
+/// The segment buffer carries each segment's partial step into the next, so the steps of a
+/// block fill its planned duration: 40 mm at 10 mm/s (3200 X steps, 1.25 ms apart in the
+/// cruise) ends within one step period of the block's end, and every step of a block lies
+/// inside it.
+#[test]
+fn segment_steps_keep_the_planned_duration() {
+    let (_, sink, _) = run(config(), "G1 X40 F600\nG1 X0\n");
+    for b in &sink.blocks {
+        let steps: Vec<u64> = sink
+            .steps
+            .iter()
+            .filter(|s| s.line == b.line)
+            .map(|s| s.tick.0)
+            .collect();
+        assert_eq!(steps.len(), 3200);
+        let start = (b.start_s * 1e6) as u64;
+        let end = (b.end_s() * 1e6) as u64;
+        assert!(
+            steps[0] >= start && *steps.last().unwrap() <= end + 1,
+            "line {}",
+            b.line
+        );
+        assert!(
+            end - steps.last().unwrap() < 1250,
+            "line {}: ends {} µs early",
+            b.line,
+            end - steps.last().unwrap()
+        );
+    }
+}

@@ -44,7 +44,7 @@ pub fn run(args: MachineArgs) -> anyhow::Result<ExitCode> {
         }
         MachineAction::Show { name, set } => {
             let machine = stepflex::Machine::load_with(&name, &set)?;
-            write!(out, "{}", machine.profile().to_toml())?;
+            write!(out, "{}", machine.profile().to_documented_toml())?;
         }
     }
     out.flush()?;

@@ -142,6 +142,30 @@ fn unset_f64() -> f64 {
     f64::NAN
 }
 
+/// What each `[firmware]` key does, for `stepflex machine show`.
+const FIRMWARE_KEY_DOCS: &[(&str, &str)] = &[
+    ("dialect", "whose firmware: \"stepflex\", \"klipper\" (v0.13), \"marlin\" (2.1.x) or \"grbl\" (1.1)"),
+    ("acceleration", "mm/s² or \"none\" (constant speed, stepflex only); Marlin: M204 P; Klipper: max_accel; grbl: not used (its $120-$122 are the axes' max_accel_mm_s2)"),
+    ("junction_deviation_mm", "corner speed, mm: stepflex, Marlin (M205 J, unless classic_jerk) and grbl ($11); Klipper: its square_corner_velocity from this"),
+    ("arc_tolerance_mm", "largest chord sagitta, mm: stepflex and grbl ($12); Marlin cuts arcs by length, Klipper by its own 0.1 mm resolution"),
+    ("lookahead_blocks", "planner queue (stepflex reads 16)"),
+    ("timer_hz", "step tick frequency, Hz (Klipper: the MCU clock)"),
+    ("soft_limits", "\"error\", \"clamp\" or \"off\" (stepflex, Marlin, grbl)"),
+    ("min_pulse_ns", "STEP pulse width, ns (Marlin: MINIMUM_STEPPER_PULSE, the multi-stepping pulse spacing is twice it)"),
+    ("dir_setup_ns", "DIR set-up before a STEP edge, ns (Marlin: MINIMUM_STEPPER_POST_DIR_DELAY)"),
+    ("classic_jerk", "marlin: CLASSIC_JERK, corner speeds from the jerks below instead of junction deviation"),
+    ("jerk_x_mm_s", "marlin: X jerk, mm/s (M205 X)"),
+    ("jerk_y_mm_s", "marlin: Y jerk, mm/s (M205 Y)"),
+    ("jerk_z_mm_s", "marlin: Z jerk, mm/s (M205 Z)"),
+    ("jerk_e_mm_s", "marlin: E jerk, mm/s (M205 E)"),
+    ("s_curve_acceleration", "marlin: S_CURVE_ACCELERATION (not simulated: a run with it is refused)"),
+    ("min_segment_time_us", "marlin: DEFAULT_MINSEGMENTTIME, µs (blocks slowed while the queue holds 2-7)"),
+    ("min_feedrate_mm_s", "marlin: M205 S, lowest feed of a move with E, mm/s"),
+    ("min_travel_feedrate_mm_s", "marlin: M205 T, lowest feed of a move without E, mm/s"),
+    ("retract_accel_mm_s2", "marlin: M204 R, extruder-only moves, mm/s² (default: acceleration)"),
+    ("travel_accel_mm_s2", "marlin: M204 T, moves without E, mm/s² (default: acceleration)"),
+];
+
 /// Stepper/leadscrew nut response to one step (second order).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -248,6 +272,28 @@ impl MachineProfile {
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a machine profile always serialises")
+    }
+
+    /// [`to_toml`](Self::to_toml) with a comment above each `[firmware]` key saying what it
+    /// does and which dialects read it (`stepflex machine show`).
+    pub fn to_documented_toml(&self) -> String {
+        let mut out = String::new();
+        let mut in_firmware = false;
+        for line in self.to_toml().lines() {
+            if line.starts_with('[') {
+                in_firmware = line.trim() == "[firmware]";
+            } else if in_firmware {
+                let key = line.split('=').next().unwrap_or("").trim();
+                if let Some((_, doc)) = FIRMWARE_KEY_DOCS.iter().find(|(k, _)| *k == key) {
+                    out.push_str("# ");
+                    out.push_str(doc);
+                    out.push('\n');
+                }
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+        out
     }
 }
 

@@ -3,10 +3,12 @@
 //!
 //! **Segment buffer.** Each block's speed profile is cut into segments of
 //! `1 / ACCELERATION_TICKS_PER_SECOND` s (10 ms; a segment is extended until it holds at least
-//! one step). A segment runs at one constant step rate: with `rᵢ` the (fractional) steps left
-//! at its start and `r₁` at its end, its `n = ⌈r₀⌉ − ⌈r₁⌉` steps take the segment time `dt` at
-//! `dt / (⌈r₀⌉ − r₁)` per step, rounded up to whole `F_CPU` cycles. So within a segment the
-//! speed is the segment's average: the ramps become staircases of 10 ms steps.
+//! one step). A segment runs at one constant step rate: with `N₀` the whole steps left at its
+//! start and `r₁` the (fractional) steps left at its end on the profile, its `n = N₀ − ⌈r₁⌉`
+//! steps run at `(dt + dt_rem) / (N₀ − r₁)` per step, rounded up to whole `F_CPU` cycles, where
+//! `dt_rem = (⌈r₁⌉ − r₁)·per_step` of the previous segment is the time of the partial step it
+//! left over. So within a segment the speed is the segment's average: the ramps become
+//! staircases of 10 ms steps, and the step output keeps the planned duration.
 //!
 //! **AMASS.** A step period of `c` cycles at or above `F_CPU/8000` (step rates under 8 kHz)
 //! runs the ISR at 2^L times the step rate (L = 1, 2, 3 at `F_CPU/8000`, `/4000`, `/2000`) with
@@ -116,6 +118,7 @@ impl GrblStepper {
             line: block.line,
         });
         let mut remaining = n_f;
+        let mut dt_remainder = 0.0;
         let mut t_plan = 0.0;
         let mut t_real = planned.start_s;
         let mut done = 0u32;
@@ -140,8 +143,10 @@ impl GrblStepper {
                 break;
             }
             self.segments += 1;
-            let dt = t1 - t_plan;
-            let per_step_s = dt / (ceil(remaining) - after);
+            // The previous segment's unexecuted partial step is run in this one.
+            let dt = t1 - t_plan + dt_remainder;
+            let per_step_s = dt / (remaining - after);
+            dt_remainder = (ceil(after) - after) * per_step_s;
             let cycles = ceil(per_step_s * self.f_cpu_hz).max(1.0) as u64;
             let level = self.amass_level(cycles);
             let period_s = (cycles >> level) as f64 / self.f_cpu_hz;
@@ -169,7 +174,7 @@ impl GrblStepper {
             }
             t_real += isr_count as f64 * period_s;
             done += n_step;
-            remaining = after;
+            remaining = ceil(after);
             t_plan = t1;
         }
     }
