@@ -146,7 +146,8 @@ impl GrblFirmware {
                             center_x_mm + self.offset_mm[0],
                             center_y_mm + self.offset_mm[1],
                         ];
-                        let end_r = (target[0] - center[0]).hypot(target[1] - center[1]);
+                        let (ex, ey) = (target[0] - center[0], target[1] - center[1]);
+                        let end_r = sqrt(ex * ex + ey * ey);
                         if radius_error(radius_mm, end_r) {
                             self.flush(sink);
                             return Err(FirmwareError::Grbl {
