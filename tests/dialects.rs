@@ -282,3 +282,32 @@ fn machine_show_documents_the_dialect_keys() {
         *Machine::preset("modern-cartesian").unwrap().profile()
     );
 }
+
+/// Bad values of the Marlin keys, and an unknown dialect, are refused naming the key.
+#[test]
+fn bad_dialect_values_are_refused_naming_the_key() {
+    for (assignment, key) in [
+        ("firmware.jerk_x_mm_s=-1", "firmware.jerk_x_mm_s"),
+        (
+            "firmware.min_feedrate_mm_s=nan",
+            "firmware.min_feedrate_mm_s",
+        ),
+        (
+            "firmware.travel_accel_mm_s2=0",
+            "firmware.travel_accel_mm_s2",
+        ),
+        (
+            "firmware.retract_accel_mm_s2=1e9",
+            "firmware.retract_accel_mm_s2",
+        ),
+        ("firmware.dialect=fanuc", "fanuc"),
+    ] {
+        let err = Machine::load_with("modern-cartesian", &[assignment.to_string()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains(key),
+            "{assignment}: '{err}' does not name {key}"
+        );
+    }
+}

@@ -101,6 +101,34 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
             ));
         }
     }
+    // The Marlin keys.
+    for (key, v) in [
+        ("firmware.jerk_x_mm_s", fw.jerk_x_mm_s),
+        ("firmware.jerk_y_mm_s", fw.jerk_y_mm_s),
+        ("firmware.jerk_z_mm_s", fw.jerk_z_mm_s),
+        ("firmware.jerk_e_mm_s", fw.jerk_e_mm_s),
+        ("firmware.min_feedrate_mm_s", fw.min_feedrate_mm_s),
+        (
+            "firmware.min_travel_feedrate_mm_s",
+            fw.min_travel_feedrate_mm_s,
+        ),
+    ] {
+        non_negative(key, v)?;
+    }
+    within(
+        "firmware.retract_accel_mm_s2",
+        fw.retract_accel_mm_s2,
+        1e-3,
+        1e7,
+        "mm/s²",
+    )?;
+    within(
+        "firmware.travel_accel_mm_s2",
+        fw.travel_accel_mm_s2,
+        1e-3,
+        1e7,
+        "mm/s²",
+    )?;
     within(
         "actuator.natural_frequency_hz",
         p.actuator.natural_frequency_hz,
