@@ -154,23 +154,42 @@ impl GrblStepper {
             let increment: PerAxis<u64> = block
                 .steps
                 .map(|s| u64::from(s) << (MAX_AMASS_LEVEL - level));
-            for j in 0..isr_count {
+            // Each axis' next stepping interrupt in closed form (the counter passes the
+            // event count after m = ⌊(N·8 − counter) / increment⌋ + 1 more interrupts), so the
+            // loop runs once per step, not once per interrupt.
+            let mut next = [u64::MAX; AXIS_COUNT];
+            for i in 0..AXIS_COUNT {
+                if increment[i] > 0 {
+                    next[i] = (event_count - counter[i]) / increment[i];
+                }
+            }
+            let mut base = [0u64; AXIS_COUNT];
+            loop {
+                let j = next.iter().copied().min().unwrap_or(u64::MAX);
+                if j >= isr_count {
+                    break;
+                }
                 // Decided in interrupt j, output at the start of interrupt j + 1.
                 let t = t_real + (j + 1) as f64 * period_s;
                 let tick = (floor(t * self.timer_hz) as u64).max(self.last_tick);
                 for i in 0..AXIS_COUNT {
-                    counter[i] += increment[i];
-                    if counter[i] > event_count {
-                        counter[i] -= event_count;
-                        sink.step(StepEvent {
-                            tick: Ticks(tick),
-                            ..templates[i]
-                        });
-                        self.last_tick = tick;
-                        self.steps_total[i] += 1;
-                        self.position_steps[i] += if block.negative[i] { -1 } else { 1 };
+                    if next[i] != j {
+                        continue;
                     }
+                    counter[i] = counter[i] + (j + 1 - base[i]) * increment[i] - event_count;
+                    base[i] = j + 1;
+                    next[i] = j + 1 + (event_count - counter[i]) / increment[i];
+                    sink.step(StepEvent {
+                        tick: Ticks(tick),
+                        ..templates[i]
+                    });
+                    self.last_tick = tick;
+                    self.steps_total[i] += 1;
+                    self.position_steps[i] += if block.negative[i] { -1 } else { 1 };
                 }
+            }
+            for i in 0..AXIS_COUNT {
+                counter[i] += (isr_count - base[i]) * increment[i];
             }
             t_real += isr_count as f64 * period_s;
             done += n_step;
