@@ -159,8 +159,8 @@ impl GrblStepper {
             // loop runs once per step, not once per interrupt.
             let mut next = [u64::MAX; AXIS_COUNT];
             for i in 0..AXIS_COUNT {
-                if increment[i] > 0 {
-                    next[i] = (event_count - counter[i]) / increment[i];
+                if let Some(m) = (event_count - counter[i]).checked_div(increment[i]) {
+                    next[i] = m;
                 }
             }
             let mut base = [0u64; AXIS_COUNT];
