@@ -234,3 +234,18 @@ fn accelerations_feed_override_and_linear_advance() {
     assert!((sink.blocks[0].profile.cruise_mm_s - 50.0).abs() < 1e-9);
     assert_eq!(fw.marlin_stats().linear_advance_commands, 1);
 }
+
+/// Junction deviation (the default): a 90° corner at 3000 mm/s² with δ = 0.00345 mm gives
+/// v² = a·δ·sin(45°)/(1 − sin(45°)) = 3000 · 0.00345 · 2.41421 → 4.9987 mm/s, the 5 mm/s
+/// square corner the preset is tuned to (the junction acceleration along (−1, 1)/√2 is capped
+/// by 3000/0.7071 on each axis, above 3000). From rest the block starts at the minimum planner
+/// speed, 0.05 mm/s.
+#[test]
+fn junction_deviation_right_angle() {
+    let (_, sink) = run(MarlinConfig::modern_cartesian(), "G1 X10 F6000\nG1 Y10\n");
+    let expected = (3000.0 * 0.00345 * (0.5f64.sqrt() / (1.0 - 0.5f64.sqrt()))).sqrt();
+    assert!((expected - 4.9987).abs() < 1e-4);
+    assert!((sink.blocks[0].profile.exit_mm_s - expected).abs() < 1e-9);
+    assert!((sink.blocks[1].profile.entry_mm_s - expected).abs() < 1e-9);
+    assert!((sink.blocks[0].profile.entry_mm_s - 0.05).abs() < 1e-12);
+}
