@@ -161,11 +161,9 @@ pub fn drive<R: BufRead, S: EventSink>(
     let name = &settings.source_name;
     let mut error = None;
     let mut early_check_done = false;
-    let step_mm = match machine {
-        DialectConfig::Stepflex(c) => c.axes.map(|a| a.step_mm),
-        DialectConfig::Klipper(k) => k.step_distances_mm(),
-    };
-    let pass_through = matches!(machine, DialectConfig::Stepflex(_)) || !sink.needs_time_order();
+    let step_mm = machine.step_distances_mm();
+    // Only the Klipper dialect releases blocks ahead of the steps before them.
+    let pass_through = !matches!(machine, DialectConfig::Klipper(_)) || !sink.needs_time_order();
     let mut ordered = TimeOrdered {
         inner: sink,
         pending: std::collections::VecDeque::new(),

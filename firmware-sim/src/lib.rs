@@ -12,7 +12,9 @@
 //! on hardware, each [`StepEvent`] drives a [`StepDirPins`].
 //!
 //! Firmware dialects: [`Firmware`] is stepflex's own; [`klipper::KlipperFirmware`] reproduces
-//! Klipper's motion step for step. Both implement [`MotionFirmware`]; [`DialectFirmware`] holds
+//! Klipper's motion step for step; [`marlin::MarlinFirmware`] Marlin 2.1.x's planner, arcs and
+//! stepper ISR; [`grbl::GrblFirmware`] grbl 1.1's planner, arcs and AMASS step generator. All
+//! implement [`MotionFirmware`]; [`DialectFirmware`] holds
 //! the one a [`DialectConfig`] selects.
 #![cfg_attr(not(feature = "std"), no_std)]
 
@@ -22,9 +24,11 @@ pub mod dialect;
 pub mod error;
 pub mod events;
 pub mod firmware;
+pub mod grbl;
 pub mod junction;
 pub mod kinematics;
 pub mod klipper;
+pub mod marlin;
 mod math;
 pub mod pins;
 pub mod planner;
@@ -40,8 +44,10 @@ pub use error::FirmwareError;
 pub use events::RecordingSink;
 pub use events::{CountingSink, Direction, DwellEvent, EventSink, PlannedBlock, StepEvent};
 pub use firmware::{Firmware, RunStats};
+pub use grbl::{GrblConfig, GrblFirmware};
 pub use kinematics::{Axis, PerAxis, AXIS_COUNT};
 pub use klipper::{KlipperConfig, KlipperFirmware};
+pub use marlin::{MarlinConfig, MarlinFirmware};
 pub use pins::{NoPin, PinError, StepDirPins};
 pub use planner::Planner;
 pub use stepper::StepGenerator;

@@ -73,9 +73,11 @@ pub use firmware_sim::TravelLimitPolicy as SoftLimits;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Firmware {
-    /// Whose firmware to simulate: `stepflex` (grbl-style, the default) or `klipper`
+    /// Whose firmware to simulate: `stepflex` (grbl-style, the default), `klipper`
     /// (Klipper v0.13's toolhead, look-ahead, arcs and step times; a `printer.cfg` machine
-    /// gives its own settings, a TOML profile's are mapped onto Klipper's).
+    /// gives its own settings, a TOML profile's are mapped onto Klipper's) or `marlin`
+    /// (Marlin 2.1.x's planner, arcs and stepper ISR, with the keys below) or `grbl` (grbl 1.1's
+    /// planner, arcs, error 33 and AMASS step generator; the axes are its `$` settings).
     #[serde(default)]
     pub dialect: firmware_sim::Dialect,
     pub acceleration: Acceleration,
@@ -88,7 +90,81 @@ pub struct Firmware {
     pub min_pulse_ns: u32,
     /// DIR set-up time before a STEP edge, ns.
     pub dir_setup_ns: u32,
+    /// Marlin's `CLASSIC_JERK`: corner speeds from the per-axis jerks below instead of
+    /// junction deviation (marlin dialect).
+    #[serde(default)]
+    pub classic_jerk: bool,
+    /// Marlin's jerk per axis, mm/s (`M205 X Y Z E`; defaults 10, 10, 0.3, 5).
+    #[serde(default = "default_jerk_xy_mm_s")]
+    pub jerk_x_mm_s: f64,
+    #[serde(default = "default_jerk_xy_mm_s")]
+    pub jerk_y_mm_s: f64,
+    #[serde(default = "default_jerk_z_mm_s")]
+    pub jerk_z_mm_s: f64,
+    #[serde(default = "default_jerk_e_mm_s")]
+    pub jerk_e_mm_s: f64,
+    /// Marlin's `S_CURVE_ACCELERATION` (not simulated: the marlin dialect refuses to run with it).
+    #[serde(default)]
+    pub s_curve_acceleration: bool,
+    /// Marlin's `DEFAULT_MINSEGMENTTIME`, µs: blocks shorter in time are slowed while the
+    /// queue runs low.
+    #[serde(default = "default_min_segment_time_us")]
+    pub min_segment_time_us: u32,
+    /// Lowest feed of a move with E motion, mm/s (Marlin `M205 S`).
+    #[serde(default)]
+    pub min_feedrate_mm_s: f64,
+    /// Lowest feed of a move without E motion, mm/s (Marlin `M205 T`).
+    #[serde(default)]
+    pub min_travel_feedrate_mm_s: f64,
+    /// Acceleration of extruder-only moves, mm/s² (`M204 R`); default: `acceleration`.
+    #[serde(default = "unset_f64")]
+    pub retract_accel_mm_s2: f64,
+    /// Acceleration of moves without E motion, mm/s² (`M204 T`); default: `acceleration`.
+    #[serde(default = "unset_f64")]
+    pub travel_accel_mm_s2: f64,
 }
+
+fn default_jerk_xy_mm_s() -> f64 {
+    10.0
+}
+fn default_jerk_z_mm_s() -> f64 {
+    0.3
+}
+fn default_jerk_e_mm_s() -> f64 {
+    5.0
+}
+fn default_min_segment_time_us() -> u32 {
+    20_000
+}
+/// Marks a key the file left out whose default depends on another key (see
+/// [`MachineProfile::from_toml`]).
+fn unset_f64() -> f64 {
+    f64::NAN
+}
+
+/// What each `[firmware]` key does, for `stepflex machine show`.
+const FIRMWARE_KEY_DOCS: &[(&str, &str)] = &[
+    ("dialect", "whose firmware: \"stepflex\", \"klipper\" (v0.13), \"marlin\" (2.1.x) or \"grbl\" (1.1)"),
+    ("acceleration", "mm/s² or \"none\" (constant speed, stepflex only); Marlin: M204 P; Klipper: max_accel; grbl: not used (its $120-$122 are the axes' max_accel_mm_s2)"),
+    ("junction_deviation_mm", "corner speed, mm: stepflex, Marlin (M205 J, unless classic_jerk) and grbl ($11); Klipper: its square_corner_velocity from this"),
+    ("arc_tolerance_mm", "largest chord sagitta, mm: stepflex and grbl ($12); Marlin cuts arcs by length, Klipper by its own 0.1 mm resolution"),
+    ("lookahead_blocks", "planner queue (stepflex reads 16)"),
+    ("timer_hz", "step tick frequency, Hz (Klipper: the MCU clock)"),
+    ("soft_limits", "\"error\", \"clamp\" or \"off\" (stepflex, Marlin, grbl)"),
+    ("min_pulse_ns", "STEP pulse width, ns (Marlin: MINIMUM_STEPPER_PULSE, the multi-stepping pulse spacing is twice it)"),
+    ("dir_setup_ns", "DIR set-up before a STEP edge, ns (Marlin: MINIMUM_STEPPER_POST_DIR_DELAY)"),
+    ("classic_jerk", "marlin: CLASSIC_JERK, corner speeds from the jerks below instead of junction deviation"),
+    ("jerk_x_mm_s", "marlin: X jerk, mm/s (M205 X)"),
+    ("jerk_y_mm_s", "marlin: Y jerk, mm/s (M205 Y)"),
+    ("jerk_z_mm_s", "marlin: Z jerk, mm/s (M205 Z)"),
+    ("jerk_e_mm_s", "marlin: E jerk, mm/s (M205 E)"),
+    ("s_curve_acceleration", "marlin: S_CURVE_ACCELERATION (not simulated: a run with it is refused)"),
+    ("min_segment_time_us", "marlin: DEFAULT_MINSEGMENTTIME, µs (blocks slowed while the queue holds 2-7)"),
+    ("min_feedrate_mm_s", "marlin: M205 S, lowest feed of a move with E, mm/s"),
+    ("min_travel_feedrate_mm_s", "marlin: M205 T, lowest feed of a move without E, mm/s"),
+    ("retract_accel_mm_s2", "marlin: M204 R, extruder-only moves, mm/s² (default: acceleration)"),
+    ("travel_accel_mm_s2", "marlin: M204 T, moves without E, mm/s² (default: acceleration)"),
+];
 
 /// Stepper/leadscrew nut response to one step (second order).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -178,13 +254,46 @@ pub struct Frame {
 
 impl MachineProfile {
     /// Parse a profile from TOML text (unknown keys are errors).
+    ///
+    /// `firmware.retract_accel_mm_s2` and `travel_accel_mm_s2` left out take the value of
+    /// `firmware.acceleration` (X's `max_accel_mm_s2` when that is `"none"`).
     pub fn from_toml(text: &str) -> Result<Self, String> {
-        toml::from_str(text).map_err(|e| one_line(text, &e))
+        let mut p: MachineProfile = toml::from_str(text).map_err(|e| one_line(text, &e))?;
+        let fw = &mut p.firmware;
+        let accel = fw.acceleration.mm_s2().unwrap_or(p.axes.x.max_accel_mm_s2);
+        for v in [&mut fw.retract_accel_mm_s2, &mut fw.travel_accel_mm_s2] {
+            if v.is_nan() {
+                *v = accel;
+            }
+        }
+        Ok(p)
     }
 
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a machine profile always serialises")
+    }
+
+    /// [`to_toml`](Self::to_toml) with a comment above each `[firmware]` key saying what it
+    /// does and which dialects read it (`stepflex machine show`).
+    pub fn to_documented_toml(&self) -> String {
+        let mut out = String::new();
+        let mut in_firmware = false;
+        for line in self.to_toml().lines() {
+            if line.starts_with('[') {
+                in_firmware = line.trim() == "[firmware]";
+            } else if in_firmware {
+                let key = line.split('=').next().unwrap_or("").trim();
+                if let Some((_, doc)) = FIRMWARE_KEY_DOCS.iter().find(|(k, _)| *k == key) {
+                    out.push_str("# ");
+                    out.push_str(doc);
+                    out.push('\n');
+                }
+            }
+            out.push_str(line);
+            out.push('\n');
+        }
+        out
     }
 }
 

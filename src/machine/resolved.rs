@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use firmware_sim::{Dialect, DialectConfig, KlipperConfig};
+use firmware_sim::{Dialect, DialectConfig, GrblConfig, KlipperConfig, MarlinConfig};
 
 use super::klipper_cfg::{read_printer_cfg, KlipperMachine};
 use super::{apply_overrides, load, validate, MachineProfile, ProfileError};
@@ -120,6 +120,8 @@ impl Machine {
                 Some(k) => k.config,
                 None => klipper_from_profile(&self.profile),
             }),
+            Dialect::Marlin => DialectConfig::Marlin(marlin_from_profile(&self.profile)),
+            Dialect::Grbl => DialectConfig::Grbl(grbl_from_profile(&self.profile)),
         }
     }
 
@@ -221,6 +223,45 @@ pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
     k.extruder.step_distance_mm = p.axes.e.step_mm;
     k.mcu_clock_hz = u32::try_from(p.firmware.timer_hz).unwrap_or(u32::MAX);
     k
+}
+
+/// Marlin's settings for a profile run with `firmware.dialect = "marlin"`: the profile's axes,
+/// timer, pulse timing and soft limits; `acceleration` as `M204 P` (X's `max_accel_mm_s2`
+/// when it is `"none"`: Marlin always accelerates), `travel_accel_mm_s2` and
+/// `retract_accel_mm_s2` as `M204 T R`, `junction_deviation_mm` as `M205 J`, the minimum feeds
+/// as `M205 S T`, and the Marlin keys (`classic_jerk`, `jerk_*_mm_s`, `min_segment_time_us`,
+/// `s_curve_acceleration`); every other option at its Marlin 2.1.x default
+/// ([`MarlinConfig::from_machine`]).
+pub fn marlin_from_profile(p: &MachineProfile) -> MarlinConfig {
+    let fw = &p.firmware;
+    let mut machine = p.firmware_config();
+    machine.acceleration_mode = firmware_sim::AccelerationMode::Trapezoid;
+    machine.travel_accel_mm_s2 = fw.travel_accel_mm_s2;
+    machine.retract_accel_mm_s2 = fw.retract_accel_mm_s2;
+    machine.min_feed_mm_s = fw.min_feedrate_mm_s;
+    machine.min_travel_feed_mm_s = fw.min_travel_feedrate_mm_s;
+    let mut m = MarlinConfig::from_machine(machine);
+    m.classic_jerk = fw.classic_jerk;
+    m.jerk_mm_s = [
+        fw.jerk_x_mm_s,
+        fw.jerk_y_mm_s,
+        fw.jerk_z_mm_s,
+        fw.jerk_e_mm_s,
+    ];
+    m.s_curve_acceleration = fw.s_curve_acceleration;
+    m.min_segment_time_us = fw.min_segment_time_us;
+    m
+}
+
+/// grbl's settings for a profile run with `firmware.dialect = "grbl"`: the axes as the `$`
+/// settings (steps, `max_velocity_mm_s` as `$11x`, `max_accel_mm_s2` as `$12x`, travel),
+/// `junction_deviation_mm` as `$11`, `arc_tolerance_mm` as `$12`; `acceleration` is not used
+/// (grbl accelerates every move at its axes' limits); every other option at its grbl 1.1
+/// default ([`GrblConfig::from_machine`]).
+pub fn grbl_from_profile(p: &MachineProfile) -> GrblConfig {
+    let mut machine = p.firmware_config();
+    machine.acceleration_mode = firmware_sim::AccelerationMode::Trapezoid;
+    GrblConfig::from_machine(machine)
 }
 
 impl From<Machine> for MachineProfile {
