@@ -6,14 +6,20 @@
 //! | Bambu Studio | `; FEATURE: Outer wall` | `; CHANGE_LAYER` |
 //! | Simplify3D | `; outer perimeter`, `; feature infill` | `; layer 3, Z = 0.750` |
 //! | others | | `;Z:0.6` (only when the file has no other layer marker) |
+//!
+//! Layer numbers: a marker that states a number (`;LAYER:0`) gives the layer that number (the
+//! file's own numbering, so `;LAYER:0` is layer 0); markers without one count from 0 at the
+//! first marker. A file with no marker at all gets its layers from Z in the interpreter (see
+//! [`crate::Move::layer`]).
 
 /// What one comment says about the program.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Annotation<'a> {
     /// The following moves belong to this feature (`Outer wall`).
     Feature(&'a [u8]),
-    /// A new layer starts.
-    LayerChange,
+    /// A new layer starts; `Some(n)` when the marker states the layer's number (`;LAYER:3`,
+    /// `; layer 3, Z = 0.750`; negative numbers, Cura's raft, count as 0).
+    LayerChange(Option<u32>),
     /// A `;Z:` height marker: a layer change only for files with no other layer marker.
     LayerHeight,
 }
@@ -46,16 +52,21 @@ pub fn parse_annotation(comment: &[u8]) -> Option<Annotation<'_>> {
     if let Some(rest) = strip(text, b"LAYER:") {
         let rest = rest.trim_ascii_start();
         return match rest.first() {
-            Some(c) if c.is_ascii_digit() || *c == b'-' => Some(Annotation::LayerChange),
+            Some(c) if c.is_ascii_digit() => {
+                Some(Annotation::LayerChange(Some(leading_number(rest))))
+            }
+            Some(b'-') => Some(Annotation::LayerChange(Some(0))),
             _ => None,
         };
     }
     if text == b"LAYER_CHANGE" || text == b"CHANGE_LAYER" {
-        return Some(Annotation::LayerChange);
+        return Some(Annotation::LayerChange(None));
     }
     if let Some(rest) = strip(text, b"layer ") {
         return match rest.first() {
-            Some(c) if c.is_ascii_digit() => Some(Annotation::LayerChange),
+            Some(c) if c.is_ascii_digit() => {
+                Some(Annotation::LayerChange(Some(leading_number(rest))))
+            }
             _ => None,
         };
     }
@@ -66,6 +77,15 @@ pub fn parse_annotation(comment: &[u8]) -> Option<Annotation<'_>> {
         return Some(Annotation::Feature(text));
     }
     None
+}
+
+/// The decimal number at the start of `text` (saturating at `u32::MAX`).
+fn leading_number(text: &[u8]) -> u32 {
+    text.iter()
+        .take_while(|c| c.is_ascii_digit())
+        .fold(0u32, |n, c| {
+            n.saturating_mul(10).saturating_add(u32::from(c - b'0'))
+        })
 }
 
 fn strip<'a>(text: &'a [u8], prefix: &[u8]) -> Option<&'a [u8]> {
@@ -85,14 +105,14 @@ mod tests {
             (b" FEATURE: Inner wall", Some(Feature(b"Inner wall"))),
             (b" feature infill", Some(Feature(b"infill"))),
             (b" outer perimeter", Some(Feature(b"outer perimeter"))),
-            (b"LAYER:0", Some(LayerChange)),
-            (b"LAYER:-2", Some(LayerChange)),
-            (b" LAYER:12", Some(LayerChange)),
+            (b"LAYER:0", Some(LayerChange(Some(0)))),
+            (b"LAYER:-2", Some(LayerChange(Some(0)))),
+            (b" LAYER:12", Some(LayerChange(Some(12)))),
             (b"LAYER_COUNT:25", None),
-            (b"LAYER_CHANGE", Some(LayerChange)),
+            (b"LAYER_CHANGE", Some(LayerChange(None))),
             (b"BEFORE_LAYER_CHANGE", None),
-            (b" CHANGE_LAYER", Some(LayerChange)),
-            (b" layer 3, Z = 0.750", Some(LayerChange)),
+            (b" CHANGE_LAYER", Some(LayerChange(None))),
+            (b" layer 3, Z = 0.750", Some(LayerChange(Some(3)))),
             (b" layer end", None),
             (b"Z:0.6", Some(LayerHeight)),
             (b" LAYER_HEIGHT: 0.2", None),

@@ -87,9 +87,17 @@ pub struct Move {
     pub tool: u32,
     /// Slicer feature tag active for this move, empty when the slicer wrote none.
     pub feature: Feature,
-    /// Layer index: 0 before the first layer marker, then incremented at each layer change.
+    /// Layer index, 0-based. With layer markers: the number the marker states (`;LAYER:3` is
+    /// layer 3), or the count of unnumbered markers (`;LAYER_CHANGE`) from 0; moves before the
+    /// first marker are layer 0. A file with no marker at all: layer 0 until the first
+    /// deposition, then a new layer wherever a deposition move's end Z rises more than
+    /// [`LAYER_Z_RISE_MM`] above the layer's Z (travel Z hops do not count).
     pub layer: u32,
 }
+
+/// Smallest rise of the deposition Z that starts a new layer in a file without layer markers,
+/// mm (below any real layer height, above float noise and leveling wobble of a few µm).
+pub const LAYER_Z_RISE_MM: f64 = 0.02;
 
 /// Machine limits a program may set for the firmware to honour.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -63,7 +63,7 @@ pub struct Summary {
     pub arcs: u64,
     pub helical_arcs: u64,
     pub full_circle_arcs: u64,
-    /// Highest layer index seen on a move (the layer count when the slicer marks layers).
+    /// Layers: highest 0-based layer index seen on a move, plus one (0 for a file of no moves).
     pub layers: u32,
     /// Per slicer feature tag (moves without a tag are under ""), at most [`MAX_NAMES`]
     /// tags; print them through [`crate::display_escaped`] (they are the file's bytes).
@@ -152,7 +152,7 @@ impl Summary {
         if m.rapid {
             self.rapid_moves += 1;
         }
-        self.layers = self.layers.max(m.layer);
+        self.layers = self.layers.max(m.layer.saturating_add(1));
         let name = m.feature.as_str();
         if let Some(t) = self.features.get_mut(name) {
             t.add(length_mm, de);

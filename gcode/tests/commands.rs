@@ -335,16 +335,53 @@ fn annotations_give_feature_and_layer() {
          ;LAYER_CHANGE\n;Z:0.4\nG1 X3 E3\n",
     );
     let tags: Vec<(&str, u32)> = m.iter().map(|m| (m.feature.as_str(), m.layer)).collect();
-    assert_eq!(tags, [("Outer wall", 1), ("Infill", 1), ("Infill", 2)]);
+    // Unnumbered markers count from 0 at the first one.
+    assert_eq!(tags, [("Outer wall", 0), ("Infill", 0), ("Infill", 1)]);
     let s3d = moves("; layer 1, Z = 0.2\n; outer perimeter\nG1 X1 F600\n; layer 2, Z = 0.4\n");
     assert_eq!(
         (s3d[0].feature.as_str(), s3d[0].layer),
         ("outer perimeter", 1)
     );
     let z_only = moves(";Z:0.2\nG1 X1 F600\n;Z:0.4\nG1 X2\n");
-    assert_eq!((z_only[0].layer, z_only[1].layer), (1, 2));
+    assert_eq!((z_only[0].layer, z_only[1].layer), (0, 1));
+    // The file's own numbers: `;LAYER:0` is layer 0 (Cura's raft, `;LAYER:-2`, counts as 0).
+    let cura = moves("G1 X0 F600\n;LAYER:-2\nG1 X1 E1\n;LAYER:0\nG1 X2 E2\n;LAYER:7\nG1 X3 E3\n");
+    let layers: Vec<u32> = cura.iter().map(|m| m.layer).collect();
+    assert_eq!(layers, [0, 0, 0, 7]);
     let long = moves(&format!(";TYPE:{}\nG1 X1 F600\n", "x".repeat(100)));
     assert_eq!(long[0].feature.len(), gcode::FEATURE_CAPACITY);
+}
+
+#[test]
+fn layers_follow_the_deposition_z_in_a_file_without_markers() {
+    // Start code travel at Z5, first layer at 0.2 with a Z hop on travel (0.2 → 0.6 → 0.2),
+    // second layer at 0.4, a 0.01 mm leveling wobble (below LAYER_Z_RISE_MM), then 0.6.
+    let m = moves(
+        "G1 Z5 F600\nG1 X1 Y1\nG1 Z0.2\nG1 X10 E1\nG1 Z0.6\nG1 X20\nG1 Z0.2\nG1 X30 E2\n\
+         G1 Z0.4\nG1 X40 E3\nG1 X50 Z0.41 E4\nG1 Z0.6\nG1 X60 E5\n",
+    );
+    let layers: Vec<(u32, f64)> = m.iter().map(|m| (m.layer, m.to.z_mm)).collect();
+    assert_eq!(
+        layers,
+        [
+            (0, 5.0),
+            (0, 5.0),
+            (0, 0.2),
+            (0, 0.2),
+            (0, 0.6),
+            (0, 0.6),
+            (0, 0.2),
+            (0, 0.2),
+            (0, 0.4),
+            (1, 0.4),
+            (1, 0.41),
+            (1, 0.6),
+            (2, 0.6),
+        ]
+    );
+    // A layer marker anywhere in the file takes over from Z.
+    let marked = moves(";LAYER:0\nG1 Z0.2 F600\nG1 X1 E1\nG1 Z0.4\nG1 X2 E2\n");
+    assert!(marked.iter().all(|m| m.layer == 0));
 }
 
 /// A relative-E print (small E steps on each move) that never states M83.

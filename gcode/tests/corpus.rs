@@ -133,3 +133,62 @@ fn checksum_fixture_passes_good_checksums_and_reports_the_wrong_one() {
         .collect();
     assert_eq!(ok_lines, [3, 4, 5, 7]);
 }
+
+/// Layer index and end Z of every deposition move of a corpus file.
+fn deposition_layers(prefix: &str) -> Option<Vec<(u32, f64)>> {
+    let dir = corpus_dir()?;
+    let file = std::fs::File::open(corpus_file(&dir, prefix)).unwrap();
+    let reader = gcode::CommandReader::new(std::io::BufReader::new(file), Options::default());
+    Some(
+        reader
+            .filter_map(Result::ok)
+            .filter_map(|c| match c.kind {
+                gcode::CommandKind::Move(m) if m.kind == gcode::MoveKind::Deposition => {
+                    Some((m.layer, m.to.z_mm))
+                }
+                _ => None,
+            })
+            .collect(),
+    )
+}
+
+#[test]
+fn a_file_without_layer_markers_gets_its_layers_from_z() {
+    // Slic3r 1.33.3-prusa3d writes no layer comments: the 48 mm benchy is printed at distinct
+    // deposition heights 0.2, 0.4, ... each once, so layer k is the k-th distinct Z.
+    let Some(moves) = deposition_layers("slic3r-pe-1.33.3") else {
+        return;
+    };
+    let mut heights: Vec<f64> = moves.iter().map(|m| m.1).collect();
+    heights.sort_by(f64::total_cmp);
+    heights.dedup();
+    assert!(heights.len() > 200, "{} heights", heights.len());
+    for (layer, z_mm) in &moves {
+        let k = heights.iter().position(|h| h == z_mm).unwrap() as u32;
+        assert_eq!(*layer, k, "deposition at Z {z_mm}");
+    }
+    assert!(
+        (heights[0] - 0.2).abs() < 1e-9,
+        "first layer Z {}",
+        heights[0]
+    );
+}
+
+#[test]
+fn a_file_with_numbered_markers_keeps_its_numbers() {
+    // Cura writes `;LAYER:0` before the first layer: the first deposition is layer 0, the
+    // last one the file's last `;LAYER:` number.
+    let Some(moves) = deposition_layers("cura-5.9.1") else {
+        return;
+    };
+    let dir = corpus_dir().unwrap();
+    let text = std::fs::read_to_string(corpus_file(&dir, "cura-5.9.1")).unwrap();
+    let last: u32 = text
+        .lines()
+        .filter_map(|l| l.strip_prefix(";LAYER:"))
+        .filter_map(|n| n.trim().parse().ok())
+        .max()
+        .unwrap();
+    assert_eq!(moves.first().unwrap().0, 0);
+    assert_eq!(moves.last().unwrap().0, last);
+}

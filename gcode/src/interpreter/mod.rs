@@ -163,9 +163,13 @@ impl Interpreter {
         self.state.feed_mm_s
     }
 
-    /// Current layer index (0 before the first layer marker).
+    /// Current layer index (see [`crate::Move::layer`]).
     pub fn layer(&self) -> u32 {
-        self.tags.layer
+        if self.tags.marked() {
+            self.tags.layer
+        } else {
+            self.state.z_layers.layer
+        }
     }
 
     /// Active tool.

@@ -118,6 +118,14 @@ impl Interpreter {
         }
         st.moves_in_inches = Some(st.inches);
         st.position = to;
+        let layer = if self.tags.marked() {
+            self.tags.layer
+        } else {
+            if kind == MoveKind::Deposition {
+                st.z_layers.observe_deposition(to.z_mm);
+            }
+            st.z_layers.layer
+        };
         let mv = Move {
             from,
             to,
@@ -127,7 +135,7 @@ impl Interpreter {
             kind,
             tool: st.tool,
             feature: self.tags.feature,
-            layer: self.tags.layer,
+            layer,
         };
         ctx.emit(head.column, CommandKind::Move(mv))
     }

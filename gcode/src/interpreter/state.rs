@@ -35,6 +35,33 @@ pub(super) struct State {
     /// Units of the moves made so far, `None` before the first move.
     pub(super) moves_in_inches: Option<bool>,
     pub(super) evidence: EModeEvidence,
+    pub(super) z_layers: ZLayers,
+}
+
+/// Layers from Z in a file without any layer marker (kept in [`State`] because move lines
+/// change it): the first deposition opens layer 0 at its end Z; a deposition move ending more
+/// than [`crate::LAYER_Z_RISE_MM`] above the current layer's Z opens the next layer.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct ZLayers {
+    pub(super) layer: u32,
+    /// Z of the current layer, `None` before the first deposition.
+    z_mm: Option<f64>,
+}
+
+impl ZLayers {
+    pub(super) fn observe_deposition(&mut self, z_mm: f64) {
+        if !z_mm.is_finite() {
+            return;
+        }
+        match self.z_mm {
+            None => self.z_mm = Some(z_mm),
+            Some(z0) if z_mm > z0 + crate::command::LAYER_Z_RISE_MM => {
+                self.layer = self.layer.saturating_add(1);
+                self.z_mm = Some(z_mm);
+            }
+            Some(_) => {}
+        }
+    }
 }
 
 /// Slicer annotations in force, kept apart from [`State`] because they change only on
@@ -44,6 +71,8 @@ pub(super) struct Tags {
     pub(super) feature: Feature,
     pub(super) layer: u32,
     pub(super) layer_marker_seen: bool,
+    /// Unnumbered markers seen (`;LAYER_CHANGE`, or `;Z:` in a file with no other marker).
+    unnumbered_markers: u32,
 }
 
 impl Tags {
@@ -53,15 +82,29 @@ impl Tags {
             Some(Annotation::Feature(name)) => {
                 self.feature = Feature::from_bytes_lossy(name);
             }
-            Some(Annotation::LayerChange) => {
-                self.layer = self.layer.saturating_add(1);
+            Some(Annotation::LayerChange(Some(n))) => {
+                self.layer = n;
+                self.layer_marker_seen = true;
+            }
+            Some(Annotation::LayerChange(None)) => {
+                self.count_unnumbered_marker();
                 self.layer_marker_seen = true;
             }
             Some(Annotation::LayerHeight) if !self.layer_marker_seen => {
-                self.layer = self.layer.saturating_add(1);
+                self.count_unnumbered_marker();
             }
             _ => {}
         }
+    }
+
+    fn count_unnumbered_marker(&mut self) {
+        self.layer = self.unnumbered_markers;
+        self.unnumbered_markers = self.unnumbered_markers.saturating_add(1);
+    }
+
+    /// True once any marker set the layer (then Z does not).
+    pub(super) fn marked(&self) -> bool {
+        self.layer_marker_seen || self.unnumbered_markers > 0
     }
 }
 
