@@ -416,3 +416,87 @@ fn radial_of_rounded_chords(step_deg: f64, per_mm: f64, tol_mm: f64) {
     assert!((r.stages.planned.min_signed.unwrap() + sagitta_mm).abs() < 2.0 * tol_mm);
     assert!(r.stages.planned.max_signed.unwrap().abs() < 2.0 * tol_mm);
 }
+
+/// At a corner vertex the path normal is undefined (the side is taken against the bisector);
+/// the budget's across-path components still add up exactly to the head's signed contour
+/// error, because they are taken along the head's own contour direction.
+#[test]
+fn normal_budget_adds_up_to_the_head_contour_error_at_a_corner() {
+    let r = rectangle_ccw();
+    let mut cmp = Comparison::new(ComparisonOptions::default());
+    for w in r.windows(2) {
+        cmp.push_move(&line_move(w[0], w[1]), 7);
+    }
+    // Outside the first corner (170, 140), off its bisector: the head's nearest commanded
+    // point is the vertex, at 36.06 µm, to the right (outside a CCW path: negative).
+    let corner = Point::new(170.0, 140.0);
+    let planned = corner.plus(Point::new(-0.004, 0.002));
+    let stepped = planned.plus(Point::new(0.011, -0.007));
+    let nut = stepped.plus(Point::new(0.015, -0.006));
+    let head = Point::new(170.03, 139.98);
+    cmp.push_sample(&Sample {
+        t_s: 1.0,
+        commanded: None,
+        planned,
+        stepped,
+        nut,
+        head,
+        move_index: 0,
+        line: 7,
+        depositing: true,
+    });
+    let s = cmp.finish().summary;
+    let w = &s.worst_places[0];
+    let e_head = w.contour_error_mm.head;
+    assert!((e_head + 0.03f64.hypot(0.02)).abs() < 1e-12, "{e_head}");
+    let b = w.budget_normal_mm;
+    let sum = b.planner + b.quantisation + b.actuator + b.structure;
+    assert!(
+        (sum - e_head).abs() <= 0.01 * e_head.abs(),
+        "components {b:?} sum {sum} vs head {e_head}"
+    );
+    // The bisector projection would miss by 2 %: (0.03, -0.02)·(-1, 1)/√2 = -35.36 µm.
+    let bisector = Point::new(-1.0, 1.0).scale(std::f64::consts::FRAC_1_SQRT_2);
+    assert!((head.minus(corner).dot(bisector) - e_head).abs() > 0.01 * e_head.abs());
+}
+
+/// The head trailing the planned position along a straight edge: lag in mm and in ms at the
+/// planned speed; across the path only the offset counts.
+#[test]
+fn along_path_lag_in_mm_and_ms() {
+    let r = rectangle_ccw();
+    let mut cmp = Comparison::new(ComparisonOptions::default());
+    for w in r.windows(2) {
+        cmp.push_move(&line_move(w[0], w[1]), 7);
+    }
+    // 100 mm/s along +x; head 50 µm behind and 10 µm to the left (growing by 1 nm per
+    // sample, so that the worst place is the last sample, not the first, which has no speed).
+    for k in 0..200 {
+        let planned = Point::new(131.0 + 0.1 * k as f64, 140.0);
+        let head = planned.plus(Point::new(-0.05, 0.01 + 1e-6 * k as f64));
+        cmp.push_sample(&Sample {
+            t_s: k as f64 * 1e-3,
+            commanded: None,
+            planned,
+            stepped: planned,
+            nut: planned,
+            head,
+            move_index: 0,
+            line: 7,
+            depositing: true,
+        });
+    }
+    let s = cmp.finish().summary;
+    let lag = s.along_path_lag_mm;
+    assert!((lag.mean.unwrap() - 0.05).abs() < 1e-9, "{lag:?}");
+    let lag_ms = s.along_path_lag_ms;
+    // The first sample has no speed yet.
+    assert_eq!(lag_ms.count, 199);
+    assert!((lag_ms.mean.unwrap() - 0.5).abs() < 1e-6, "{lag_ms:?}");
+    let n = s.budget_normal_mm;
+    assert!((n.structure.mean.unwrap() - 0.0101).abs() < 1e-6);
+    assert!(n.planner.max.unwrap() < 1e-9);
+    let w = &s.worst_places[0];
+    assert!((w.along_path_lag_ms.unwrap() - 0.5).abs() < 1e-6);
+    assert!((w.speed_mm_s - 100.0).abs() < 1e-6);
+}

@@ -75,10 +75,15 @@ fn worst_places_keep_one_entry_per_line_worst_first() {
         layer: 0,
         feature: String::new(),
         t_s: 0.0,
+        z_mm: 0.2,
         head: Point::default(),
         commanded: Point::default(),
         head_abs_mm: e,
         contour_error_mm: Stages::default(),
+        budget_normal_mm: Default::default(),
+        along_path_lag_mm: 0.0,
+        along_path_lag_ms: None,
+        speed_mm_s: 0.0,
     };
     for (line, e) in [
         (1, 0.1),

@@ -2,9 +2,9 @@
 
 use std::collections::BTreeMap;
 
-use gcode::Move;
+use gcode::{Feature, Move};
 
-use super::budget::SampleBudget;
+use super::budget::{across_direction, along_direction, SampleBudget};
 use super::histogram::MIN_MM;
 use super::path::CommandedPath;
 use super::piece::Piece;
@@ -22,6 +22,9 @@ use super::worst::{WorstPlace, WorstPlaces};
 
 /// Feature name under which features beyond [`ComparisonOptions::max_features`] are counted.
 pub const OTHER_FEATURES: &str = "(other)";
+
+/// Below this planned speed, mm/s, the lag is not turned into a time (it would divide by ~0).
+const LAG_MIN_SPEED_MM_S: f64 = 1.0;
 
 /// How the radial deviation's circle is found.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -99,6 +102,27 @@ impl Sample {
     }
 }
 
+/// What [`Comparison::push_sample`] measured at one sample (for the trace).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measured {
+    /// Signed contour error of each stage, mm (left of travel positive).
+    pub contour_error_mm: Stages<f64>,
+    /// The head's nearest commanded point, mm.
+    pub commanded: Point,
+    pub layer: u32,
+    pub feature: Feature,
+    /// Z and E at the end of the executing move, mm.
+    pub z_mm: f64,
+    pub e_mm: f64,
+    /// Planned (firmware) speed in XY from the previous sample, mm/s.
+    pub speed_mm_s: f64,
+    /// Normal (across-path) component of each budget term, mm; they add up to
+    /// `contour_error_mm.head` (see [`crate::budget`]).
+    pub budget_normal_mm: Budget<f64>,
+    /// Head's lag behind the planned position along the path, mm (negative: ahead).
+    pub along_path_lag_mm: f64,
+}
+
 /// Results of [`Comparison::finish`].
 #[derive(Debug, Clone)]
 pub struct ComparisonOutput {
@@ -138,6 +162,11 @@ pub struct Comparison {
     deposition: Group,
     travel: Group,
     normal: Budget<Accumulator>,
+    lag_mm: Accumulator,
+    lag_ms: Accumulator,
+    prev_planned: Option<(f64, Point)>,
+    /// Z of each layer's first deposition move.
+    layer_z_mm: BTreeMap<u32, f64>,
     features: BTreeMap<String, Stages<Accumulator>>,
     layers: BTreeMap<u32, Stages<Accumulator>>,
     /// Samples of layers beyond [`ComparisonOptions::max_layers`].
@@ -166,6 +195,10 @@ impl Comparison {
             deposition: Group::new(),
             travel: Group::new(),
             normal: Budget::from_fn(|| Accumulator::new(FINE_BINS_PER_OCTAVE)),
+            lag_mm: Accumulator::new(FINE_BINS_PER_OCTAVE),
+            lag_ms: Accumulator::new(FINE_BINS_PER_OCTAVE),
+            prev_planned: None,
+            layer_z_mm: BTreeMap::new(),
             features: BTreeMap::new(),
             layers: BTreeMap::new(),
             samples_beyond_layer_cap: 0,
@@ -184,6 +217,12 @@ impl Comparison {
         let index = self.next_index;
         self.next_index += 1;
         let piece = Piece::from_move(index, mv, line);
+        if piece.kind == crate::PieceKind::Deposition
+            && (self.layer_z_mm.len() < self.opts.max_layers
+                || self.layer_z_mm.contains_key(&piece.layer))
+        {
+            self.layer_z_mm.entry(piece.layer).or_insert(piece.z_mm);
+        }
         if self.opts.circle != CircleMode::Off {
             self.radial.push_piece(&piece);
         }
@@ -203,11 +242,16 @@ impl Comparison {
         self.path.len()
     }
 
-    /// Adds one sample of all stages.
-    pub fn push_sample(&mut self, s: &Sample) {
+    /// Adds one sample of all stages; returns what it measured (`None` when no commanded piece
+    /// of XY extent is in the window).
+    pub fn push_sample(&mut self, s: &Sample) -> Option<Measured> {
         self.counts.total += 1;
         self.t_first_s.get_or_insert(s.t_s);
         self.t_last_s = Some(s.t_s);
+        let speed_mm_s = match self.prev_planned.replace((s.t_s, s.planned)) {
+            Some((t0_s, p0)) if s.t_s > t0_s => s.planned.distance_mm(p0) / (s.t_s - t0_s),
+            _ => 0.0,
+        };
         self.path.advance_to(s.move_index);
         let positions = s.positions();
         let feet = positions.map(|p| self.path.nearest(*p, s.move_index));
@@ -215,7 +259,7 @@ impl Comparison {
             (feet.planned, feet.stepped, feet.nut, feet.head)
         else {
             self.counts.unmatched += 1;
-            return;
+            return None;
         };
         let errors = Stages {
             planned: fp.signed_mm,
@@ -243,13 +287,29 @@ impl Comparison {
         group.contour.zip_mut(&errors, |a, v| a.add(*v));
         group.budget.zip_mut(&magnitude, |a, v| a.add(*v));
 
-        let (layer, feature) = match self.path.get(s.move_index) {
-            Some(p) => (p.layer, p.feature.as_str().to_owned()),
-            None => (self.kept_layer_hint(), String::new()),
+        let (layer, tag, z_mm, e_mm) = match self.path.get(s.move_index) {
+            Some(p) => (p.layer, p.feature, p.z_mm, p.e_mm),
+            None => (
+                self.kept_layer_hint(),
+                Feature::default(),
+                f64::NAN,
+                f64::NAN,
+            ),
         };
-        let normal = budget.normal_mm(fh.normal);
+        let feature = tag.as_str().to_owned();
+        // Across-path components at the head's foot (they add up to the head's contour error).
+        let across = across_direction(s.head, fh.point, errors.head, fh.normal);
+        let at_head = SampleBudget::new(fh.point, s.planned, s.stepped, s.nut, s.head);
+        let normal = at_head.normal_mm(across);
+        let along_path_lag_mm = s.planned.minus(s.head).dot(along_direction(across));
+        let along_path_lag_ms =
+            (speed_mm_s > LAG_MIN_SPEED_MM_S).then(|| along_path_lag_mm / speed_mm_s * 1e3);
         if s.depositing {
             self.normal.zip_mut(&normal, |a, v| a.add(*v));
+            self.lag_mm.add(along_path_lag_mm);
+            if let Some(ms) = along_path_lag_ms {
+                self.lag_ms.add(ms);
+            }
             self.add_grouped(layer, &feature, &errors);
             self.radial.push_sample(&positions);
             let head_abs_mm = errors.head.abs();
@@ -259,10 +319,15 @@ impl Comparison {
                     layer,
                     feature: feature.clone(),
                     t_s: s.t_s,
+                    z_mm,
                     head: s.head,
                     commanded: fh.point,
                     head_abs_mm,
                     contour_error_mm: errors,
+                    budget_normal_mm: normal,
+                    along_path_lag_mm,
+                    along_path_lag_ms,
+                    speed_mm_s,
                 });
             }
         }
@@ -280,6 +345,17 @@ impl Comparison {
                 depositing: s.depositing,
             });
         }
+        Some(Measured {
+            contour_error_mm: errors,
+            commanded: fh.point,
+            layer,
+            feature: tag,
+            z_mm,
+            e_mm,
+            speed_mm_s,
+            budget_normal_mm: normal,
+            along_path_lag_mm,
+        })
     }
 
     fn kept_layer_hint(&self) -> u32 {
@@ -362,6 +438,8 @@ impl Comparison {
             budget_mm: self.deposition.budget.map(Accumulator::metrics),
             budget_travel_mm: self.travel.budget.map(Accumulator::metrics),
             budget_normal_mm: self.normal.map(Accumulator::metrics),
+            along_path_lag_mm: self.lag_mm.metrics(),
+            along_path_lag_ms: self.lag_ms.metrics(),
             by_feature: self
                 .features
                 .iter()
@@ -375,6 +453,7 @@ impl Comparison {
                 .iter()
                 .map(|(layer, s)| LayerErrors {
                     layer: *layer,
+                    z_mm: self.layer_z_mm.get(layer).copied(),
                     contour_error_mm: metrics(s),
                 })
                 .collect(),

@@ -4,7 +4,9 @@
 //! travel, feature, layer, source line) in a streaming [`CommandedPath`]; each co-simulation
 //! [`Sample`] (planned, stepped, nut and head positions at one instant) is measured against the
 //! pieces near the executing one: the signed contour error of every stage (positive to the
-//! left of travel) and the error budget (time-synchronous stage differences). Streaming
+//! left of travel) and the error budget (time-synchronous stage differences: their across-path
+//! components, which add up to the head's contour error, their along-path lag, and their
+//! magnitudes). Streaming
 //! [`Accumulator`]s give max, RMS, p95 and p99 by motion kind, feature and layer in flat
 //! memory; [`WorstPlaces`] keeps the worst source lines; [`RadialTracker`] the paper's radial
 //! deviation for circle programs; [`PlotData`] the decimated series for the report.
@@ -38,7 +40,7 @@ pub mod worst;
 
 pub use budget::SampleBudget;
 pub use comparison::{
-    CircleMode, Comparison, ComparisonOptions, ComparisonOutput, Sample, OTHER_FEATURES,
+    CircleMode, Comparison, ComparisonOptions, ComparisonOutput, Measured, Sample, OTHER_FEATURES,
 };
 pub use histogram::LogHistogram;
 pub use path::{CommandedPath, ContourFoot};

@@ -71,6 +71,10 @@ pub struct Piece {
     pub kind: PieceKind,
     pub feature: Feature,
     pub layer: u32,
+    /// Z at the move's end, mm.
+    pub z_mm: f64,
+    /// E at the move's end, mm (the program's E value).
+    pub e_mm: f64,
     /// 1-based G-code source line.
     pub line: u32,
     /// XY path length, mm (computed once: the search tests it for every sample).
@@ -81,7 +85,7 @@ pub struct Piece {
 }
 
 impl Piece {
-    /// The piece of a G-code move (Z and E are ignored: the comparison is in XY).
+    /// The piece of a G-code move (the comparison is in XY; the end Z and E are kept as tags).
     pub fn from_move(index: u64, mv: &Move, line: u32) -> Self {
         let from = Point::new(mv.from.x_mm, mv.from.y_mm);
         let to = Point::new(mv.to.x_mm, mv.to.y_mm);
@@ -113,6 +117,8 @@ impl Piece {
             kind: mv.kind.into(),
             feature: mv.feature,
             layer: mv.layer,
+            z_mm: mv.to.z_mm,
+            e_mm: mv.to.e_mm,
             line,
         };
         // The arc's own end points (on its radius), not the G-code's, which may differ by the

@@ -29,7 +29,10 @@ pub struct FeatureErrors {
 /// Contour error statistics of one layer (deposition samples).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LayerErrors {
+    /// 0-based layer (the file's own number when it has layer markers, else from Z).
     pub layer: u32,
+    /// Z of the layer's first deposition move, mm.
+    pub z_mm: Option<f64>,
     pub contour_error_mm: Stages<Metrics>,
 }
 
@@ -68,12 +71,18 @@ pub struct Method {
 pub struct ComparisonSummary {
     /// Signed distance to the commanded path, left of travel positive; max/p95/p99 of |e|.
     pub contour_error_mm: ContourErrors,
-    /// |stage difference| per budget term over deposition samples.
+    /// Magnitudes: |stage difference| per budget term over deposition samples (they include
+    /// the lag along the path; they do not add up to the contour error).
     pub budget_mm: Budget<Metrics>,
-    /// |stage difference| per budget term over travel samples.
+    /// Magnitudes over travel samples.
     pub budget_travel_mm: Budget<Metrics>,
-    /// Signed normal component (left of travel positive) per budget term, deposition samples.
+    /// The budget as it adds up: signed across-path component (left of travel positive) per
+    /// term, deposition samples; per sample the four add up to the head's contour error.
     pub budget_normal_mm: Budget<Metrics>,
+    /// Head's lag behind the planned position along the path, mm (deposition samples).
+    pub along_path_lag_mm: Metrics,
+    /// The same lag as time (lag / planned speed), ms, samples at ≥ 1 mm/s.
+    pub along_path_lag_ms: Metrics,
     pub by_feature: Vec<FeatureErrors>,
     pub by_layer: Vec<LayerErrors>,
     /// Samples of layers beyond the table's cap (`ComparisonOptions::max_layers`), which have

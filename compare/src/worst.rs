@@ -6,7 +6,7 @@
 use serde::Serialize;
 
 use super::point::Point;
-use super::stages::Stages;
+use super::stages::{Budget, Stages};
 
 /// One place where the head strayed furthest from the commanded path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -17,6 +17,8 @@ pub struct WorstPlace {
     pub feature: String,
     /// Simulated time of the worst sample on this line, s.
     pub t_s: f64,
+    /// Z at the end of the executing move, mm.
+    pub z_mm: f64,
     /// Head position, mm.
     pub head: Point,
     /// Nearest commanded point to the head, mm.
@@ -25,6 +27,14 @@ pub struct WorstPlace {
     pub head_abs_mm: f64,
     /// Signed contour error of each stage at that sample, mm (left positive).
     pub contour_error_mm: Stages<f64>,
+    /// Across-path component of each budget term at that sample, mm; the four add up to
+    /// `contour_error_mm.head`.
+    pub budget_normal_mm: Budget<f64>,
+    /// Head's lag behind the planned position along the path, mm, and as time, ms.
+    pub along_path_lag_mm: f64,
+    pub along_path_lag_ms: Option<f64>,
+    /// Planned speed, mm/s.
+    pub speed_mm_s: f64,
 }
 
 /// Keeps the K worst lines seen so far.
