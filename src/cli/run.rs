@@ -145,12 +145,46 @@ fn report_diagnostics(s: &RunSummary) {
     super::common::report_gcode_diagnostics(&s.gcode);
 }
 
-fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
-    let dep = &s.comparison.contour_error_mm.deposition;
-    let um = |mm: Option<f64>| match mm {
+/// Errors below this, µm, are shown as "< resolution" (the quantile histograms start at
+/// about 1 nm, and float noise of 1e-14 mm is no measurement).
+const RESOLUTION_UM: f64 = 1e-3;
+
+/// An error in µm (input mm) to 0.001 µm, or "< resolution", or "n/a".
+fn um(mm: Option<f64>) -> String {
+    match mm {
+        Some(v) if (v * 1e3).abs() < RESOLUTION_UM => "< resolution".to_string(),
         Some(v) => format!("{:.3}", v * 1e3),
         None => "n/a".to_string(),
-    };
+    }
+}
+
+/// A signed error in µm with its sign, or "< resolution".
+fn um_signed(mm: f64) -> String {
+    if (mm * 1e3).abs() < RESOLUTION_UM {
+        "< resolution".to_string()
+    } else {
+        format!("{:+.3}", mm * 1e3)
+    }
+}
+
+/// A duration as `1h 37m 13.9s` (the format `steps` uses).
+fn hms(seconds: f64) -> String {
+    hms_to(seconds, 1)
+}
+
+/// A duration in h m s with `decimals` on the seconds (an instant: 3, to the ms).
+fn hms_to(seconds: f64, decimals: usize) -> String {
+    let scale = 10f64.powi(decimals as i32);
+    let total = (seconds.max(0.0) * scale).round() / scale;
+    let h = (total / 3600.0).floor();
+    let m = ((total - h * 3600.0) / 60.0).floor();
+    let s = total - h * 3600.0 - m * 60.0;
+    let width = if decimals == 0 { 2 } else { decimals + 3 };
+    format!("{h:.0}h {m:02.0}m {s:0width$.decimals$}s")
+}
+
+fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
+    let dep = &s.comparison.contour_error_mm.deposition;
     writeln!(out, "stepflex run {} on {}", s.input, s.machine)?;
     writeln!(
         out,
@@ -159,16 +193,22 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
     )?;
     writeln!(
         out,
-        "  print time {:.3} s; steps x {} y {} z {} e {}; sent {} received {}",
-        s.print_time_s, s.steps.x, s.steps.y, s.steps.z, s.steps.e, s.steps_sent, s.steps_received
+        "  print time {}; steps x {} y {} z {} e {}; sent {} received {}",
+        hms(s.print_time_s),
+        s.steps.x,
+        s.steps.y,
+        s.steps.z,
+        s.steps.e,
+        s.steps_sent,
+        s.steps_received
     )?;
     writeln!(
         out,
-        "  plant: {} nuts, {} structure ({} element(s)/beam), dt {:.3e} s ({})",
+        "  plant: {} nuts, {} structure ({} element(s)/beam), dt {:.3} µs ({})",
         s.nut_model.name(),
         s.structure.name(),
         s.elements_per_beam,
-        s.dt_s,
+        s.dt_s * 1e6,
         s.dt_reason
     )?;
     writeln!(
@@ -178,10 +218,60 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
         um(dep.head.rms),
         um(dep.head.p99)
     )?;
+    if let Some(w) = s.comparison.worst_places.first() {
+        let b = &w.budget_normal_mm;
+        writeln!(
+            out,
+            "  budget across the path at the worst instant (t {}, line {}, layer {}, Z {:.2} mm), µm:",
+            hms_to(w.t_s, 3),
+            w.line,
+            w.layer,
+            w.z_mm
+        )?;
+        writeln!(
+            out,
+            "    planner {} + quantisation {} + actuator {} + structure {} = head {}",
+            um_signed(b.planner),
+            um_signed(b.quantisation),
+            um_signed(b.actuator),
+            um_signed(b.structure),
+            um_signed(w.contour_error_mm.head)
+        )?;
+        let lag_ms = match w.along_path_lag_ms {
+            Some(ms) => format!("{ms:.3} ms"),
+            None => "n/a ms".to_string(),
+        };
+        writeln!(
+            out,
+            "    along the path the head lags the plan by {} µm ({lag_ms}) at {:.1} mm/s",
+            um_signed(w.along_path_lag_mm),
+            w.speed_mm_s
+        )?;
+    }
+    let n = &s.comparison.budget_normal_mm;
+    writeln!(
+        out,
+        "  budget across the path over deposition (max / RMS, µm): planner {} / {}, quantisation {} / {}, actuator {} / {}, structure {} / {}",
+        um(n.planner.max), um(n.planner.rms),
+        um(n.quantisation.max), um(n.quantisation.rms),
+        um(n.actuator.max), um(n.actuator.rms),
+        um(n.structure.max), um(n.structure.rms)
+    )?;
+    let lag = &s.comparison.along_path_lag_mm;
+    let lag_ms = &s.comparison.along_path_lag_ms;
+    let ms = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+    writeln!(
+        out,
+        "  along-path lag of the head behind the plan: max {} µm ({} ms), RMS {} µm ({} ms)",
+        um(lag.max),
+        ms(lag_ms.max),
+        um(lag.rms),
+        ms(lag_ms.rms)
+    )?;
     let b = &s.comparison.budget_mm;
     writeln!(
         out,
-        "  budget (max / RMS, µm): planner {} / {}, quantisation {} / {}, actuator {} / {}, structure {} / {}",
+        "  budget magnitudes (|stage difference|, along-path lag included; max / RMS, µm): planner {} / {}, quantisation {} / {}, actuator {} / {}, structure {} / {}",
         um(b.planner.max), um(b.planner.rms),
         um(b.quantisation.max), um(b.quantisation.rms),
         um(b.actuator.max), um(b.actuator.rms),
@@ -206,8 +296,10 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
     )?;
     writeln!(
         out,
-        "  wall {:.3} s, real-time factor {:.1}×, {:.0} steps/s through the channel",
-        s.wall_s, s.realtime_factor, s.steps_per_s
+        "  wall {}, real-time factor {:.1}×, {:.0} steps/s through the channel",
+        hms(s.wall_s),
+        s.realtime_factor,
+        s.steps_per_s
     )?;
     if s.pacing.pace.is_some() {
         writeln!(
