@@ -26,8 +26,42 @@ pub use crate::cosim::NutModel;
 pub const SETTLE_S: f64 = 0.05;
 /// Capacity of the firmware → plant channel, in batches.
 pub const CHANNEL_BATCHES: usize = 8;
-/// Rows per simulated second in `trace.csv` by default.
-pub const DEFAULT_TRACE_HZ: f64 = 200.0;
+/// How `trace.csv` is written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TraceFormat {
+    /// Plain CSV, `trace.csv`.
+    #[default]
+    Csv,
+    /// Gzip-compressed CSV, `trace.csv.gz`, compressed while the run streams it.
+    CsvGz,
+}
+
+impl TraceFormat {
+    /// The trace's file name.
+    pub fn file_name(self) -> &'static str {
+        match self {
+            TraceFormat::Csv => "trace.csv",
+            TraceFormat::CsvGz => "trace.csv.gz",
+        }
+    }
+}
+
+/// A gzip stream that writes its trailer when flushed (the recorder flushes once, at the end).
+struct GzTrace(flate2::write::GzEncoder<std::io::BufWriter<std::fs::File>>);
+
+impl Write for GzTrace {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.0.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.0.try_finish()?;
+        self.0.get_mut().flush()
+    }
+}
+
+/// Rows per simulated second in `trace.csv` by default (plus the worst samples): 50 Hz keeps a
+/// 1.5 h print's trace near 50 MB with all its columns.
+pub const DEFAULT_TRACE_HZ: f64 = 50.0;
 
 /// The structure between the nuts and the head.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -160,6 +194,7 @@ pub struct Simulation<'m> {
     deposition_feed_mm_s: Option<f64>,
     gcode: gcode::Options,
     trace_hz: f64,
+    trace_format: TraceFormat,
     max_simulated_s: f64,
     max_trace_bytes: u64,
     cancel: Arc<AtomicBool>,
@@ -178,6 +213,7 @@ impl<'m> Simulation<'m> {
             deposition_feed_mm_s: None,
             gcode: gcode::Options::default(),
             trace_hz: DEFAULT_TRACE_HZ,
+            trace_format: TraceFormat::Csv,
             max_simulated_s: DEFAULT_MAX_SIMULATED_S,
             max_trace_bytes: crate::cosim::DEFAULT_MAX_TRACE_BYTES,
             cancel: Arc::new(AtomicBool::new(false)),
@@ -223,6 +259,12 @@ impl<'m> Simulation<'m> {
     /// Rows per simulated second of `trace.csv` (see [`Simulation::run_to_dir`]).
     pub fn trace_hz(mut self, hz: f64) -> Self {
         self.trace_hz = hz;
+        self
+    }
+
+    /// Plain or gzip-compressed trace (see [`TraceFormat`]).
+    pub fn trace_format(mut self, format: TraceFormat) -> Self {
+        self.trace_format = format;
         self
     }
 
@@ -280,11 +322,17 @@ impl<'m> Simulation<'m> {
         out: OutputDir,
         progress: &mut dyn FnMut(u64),
     ) -> Result<(Run, PathBuf), Error> {
-        let path = out.path().join("trace.csv");
+        let path = out.path().join(self.trace_format.file_name());
         let file =
             std::fs::File::create(&path).map_err(|e| Error::io("cannot create", &path, e))?;
-        let trace: Box<dyn Write + Send> =
-            Box::new(std::io::BufWriter::with_capacity(1 << 16, file));
+        let buffered = std::io::BufWriter::with_capacity(1 << 16, file);
+        let trace: Box<dyn Write + Send> = match self.trace_format {
+            TraceFormat::Csv => Box::new(buffered),
+            TraceFormat::CsvGz => Box::new(GzTrace(flate2::write::GzEncoder::new(
+                buffered,
+                flate2::Compression::default(),
+            ))),
+        };
         let run = self.run_with(input, Some((trace, path)), &mut |_| {}, progress)?;
         run.write_report_files(out.path())?;
         let dir = out.commit()?;

@@ -43,6 +43,9 @@ pub struct RunArgs {
     /// Rows per simulated second in trace.csv.
     #[arg(long, allow_negative_numbers = true, default_value_t = stepflex::simulation::DEFAULT_TRACE_HZ)]
     pub trace_hz: f64,
+    /// trace.csv as plain CSV or gzip-compressed while streaming (trace.csv.gz).
+    #[arg(long, value_enum, default_value_t = TraceFormatArg::Csv)]
+    pub trace_format: TraceFormatArg,
     /// Feed of every deposition move, mm/s, instead of the file's (a feed override).
     #[arg(long, allow_negative_numbers = true)]
     pub speed: Option<f64>,
@@ -52,6 +55,23 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+}
+
+/// `--trace-format` values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TraceFormatArg {
+    Csv,
+    #[value(name = "csv.gz")]
+    CsvGz,
+}
+
+impl From<TraceFormatArg> for stepflex::simulation::TraceFormat {
+    fn from(f: TraceFormatArg) -> Self {
+        match f {
+            TraceFormatArg::Csv => Self::Csv,
+            TraceFormatArg::CsvGz => Self::CsvGz,
+        }
+    }
 }
 
 pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
@@ -72,6 +92,7 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
         .deposition_feed_mm_s(args.speed)
         .gcode_options(gcode_options(&args.read))
         .trace_hz(args.trace_hz)
+        .trace_format(args.trace_format.into())
         .max_simulated_s(args.limits.max_sim_time)
         .max_trace_bytes(args.limits.max_output)
         .cancel_flag(signals.cancel.clone());

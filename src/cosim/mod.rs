@@ -16,15 +16,17 @@ mod plant_stage;
 mod recorder;
 mod structure;
 mod timestep;
+pub mod trace;
 
 pub use batch::{Batch, FirmwareMessage, Mark, MarkEvent};
 pub use firmware_stage::{FirmwareStageConfig, BATCH_STEPS};
 pub use pacing::{Pacer, PacingStats};
 pub use planned::{PlannedState, PlannedTrajectory};
 pub use plant_stage::{NutModel, PlantStage, PlantStageConfig, SampleSink};
-pub use recorder::{Recorder, RecorderOptions, DEFAULT_MAX_TRACE_BYTES, TRACE_HEADER};
+pub use recorder::{Recorder, RecorderOptions, DEFAULT_MAX_TRACE_BYTES};
 pub use structure::{Deflection, FlexibleStructure, RigidStructure, Structure};
 pub use timestep::choose_dt_s;
+pub use trace::TRACE_HEADER;
 
 use std::io::BufRead;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};

@@ -4,25 +4,23 @@ use std::collections::VecDeque;
 use std::io::Write;
 use std::path::PathBuf;
 
-use compare::{Comparison, ComparisonOptions, ComparisonOutput, Point, Sample};
+use compare::{Comparison, ComparisonOptions, ComparisonOutput, Measured, Point, Sample};
 
+use super::trace::{format_row, WorstKeeper, TRACE_HEADER};
 use super::{RecorderItem, SampleRecord};
-
-/// Columns of `trace.csv` (logical coordinates, mm; time s).
-pub const TRACE_HEADER: &str = "t_s,planned_x_mm,planned_y_mm,stepped_x_mm,stepped_y_mm,nut_x_mm,nut_y_mm,head_x_mm,head_y_mm,line,depositing";
 
 /// What the recorder keeps.
 #[derive(Debug, Clone)]
 pub struct RecorderOptions {
     pub comparison: ComparisonOptions,
-    /// Write every n-th sample to the trace.
+    /// Write every n-th sample to the trace (and the worst ones, see [`super::trace`]).
     pub trace_every: u64,
     /// Largest trace the run may write, bytes; past it the run stops with
     /// [`crate::Error::LimitExceeded`].
     pub max_trace_bytes: u64,
 }
 
-/// Default cap on `trace.csv`, bytes (4 GiB: a 1.5 h print at the default rate is ~100 MB).
+/// Default cap on `trace.csv`, bytes (4 GiB: a 1.5 h print at the default rate is ~50 MB).
 pub const DEFAULT_MAX_TRACE_BYTES: u64 = 4 << 30;
 
 /// Consumes the plant thread's output on the caller's thread.
@@ -39,7 +37,9 @@ pub struct Recorder {
     trace_bytes: u64,
     row: String,
     samples: u64,
-    last: Option<SampleRecord>,
+    /// The last sample, what was measured at it, and whether it is a row already.
+    last: Option<(SampleRecord, Option<Measured>, bool)>,
+    worst: WorstKeeper,
 }
 
 impl std::fmt::Debug for Recorder {
@@ -77,6 +77,7 @@ impl Recorder {
             row: String::with_capacity(160),
             samples: 0,
             last: None,
+            worst: WorstKeeper::default(),
         })
     }
 
@@ -104,7 +105,7 @@ impl Recorder {
             self.pending.pop_front();
         }
         let p = |(x_mm, y_mm): (f64, f64)| Point { x_mm, y_mm };
-        self.comparison.push_sample(&Sample {
+        let measured = self.comparison.push_sample(&Sample {
             t_s: s.t_s,
             commanded: None,
             planned: p(s.planned),
@@ -115,11 +116,13 @@ impl Recorder {
             line: s.line,
             depositing: s.depositing,
         });
-        if self.samples.is_multiple_of(self.trace_every) && self.trace.is_some() {
-            self.write_trace_row(s)?;
+        let worst = s.depositing && measured.as_ref().is_some_and(|m| self.worst.offer(m));
+        let row = self.trace.is_some() && (worst || self.samples.is_multiple_of(self.trace_every));
+        if row {
+            self.write_trace_row(s, measured.as_ref())?;
         }
         self.samples += 1;
-        self.last = Some(*s);
+        self.last = Some((*s, measured, row));
         Ok(())
     }
 
@@ -131,10 +134,8 @@ impl Recorder {
     /// Flush the trace (including the last sample) and finish the comparison.
     pub fn finish(mut self) -> crate::Result<ComparisonOutput> {
         if self.trace.is_some() {
-            if let Some(last) = self.last {
-                if !(self.samples - 1).is_multiple_of(self.trace_every) {
-                    self.write_trace_row(&last)?;
-                }
+            if let Some((last, measured, false)) = self.last {
+                self.write_trace_row(&last, measured.as_ref())?;
             }
         }
         if let Some(mut w) = self.trace.take() {
@@ -146,9 +147,9 @@ impl Recorder {
 }
 
 impl Recorder {
-    fn write_trace_row(&mut self, s: &SampleRecord) -> crate::Result<()> {
+    fn write_trace_row(&mut self, s: &SampleRecord, m: Option<&Measured>) -> crate::Result<()> {
         self.row.clear();
-        format_row(&mut self.row, s);
+        format_row(&mut self.row, s, m);
         self.trace_bytes += self.row.len() as u64;
         if self.trace_bytes > self.max_trace_bytes {
             return Err(crate::Error::LimitExceeded(format!(
@@ -163,23 +164,4 @@ impl Recorder {
         w.write_all(self.row.as_bytes())
             .map_err(|e| crate::Error::io("cannot write", &self.trace_path, e))
     }
-}
-
-fn format_row(w: &mut String, s: &SampleRecord) {
-    use std::fmt::Write as _;
-    let _ = writeln!(
-        w,
-        "{:.6},{:.6},{:.6},{:.6},{:.6},{:.7},{:.7},{:.9},{:.9},{},{}",
-        s.t_s,
-        s.planned.0,
-        s.planned.1,
-        s.stepped.0,
-        s.stepped.1,
-        s.nut.0,
-        s.nut.1,
-        s.head.0,
-        s.head.1,
-        s.line,
-        u8::from(s.depositing)
-    );
 }
