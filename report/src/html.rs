@@ -66,10 +66,19 @@ fn contour_table(out: &mut String, s: &ComparisonSummary) {
     out.push_str("</table>");
 }
 
+/// µm to 0.001 µm, "< resolution" below 1 nm, "–" when absent.
+fn um(v: Option<f64>) -> String {
+    match v {
+        Some(v) if (v * 1e3).abs() < 1e-3 => "&lt; resolution".to_owned(),
+        Some(v) => format!("{:.3}", v * 1e3),
+        None => "–".to_owned(),
+    }
+}
+
 fn budget_table(out: &mut String, s: &ComparisonSummary) {
+    let worst = s.worst_places.first();
     out.push_str(
-        "<table><tr><th>term</th><th>difference</th><th>max</th><th>RMS</th><th>p95</th>\
-         <th>p99</th><th>mean normal</th></tr>",
+        "<table><tr><th>term</th><th>difference</th><th>across the path at the worst          instant</th><th>across: max</th><th>across: RMS</th><th>magnitude: max</th>         <th>magnitude: RMS</th></tr>",
     );
     let what = [
         "planned − commanded",
@@ -77,21 +86,54 @@ fn budget_table(out: &mut String, s: &ComparisonSummary) {
         "nut − stepped",
         "head − nut",
     ];
-    for (((name, m), (_, n)), what) in s
+    let at_worst = worst.map(|w| w.budget_normal_mm);
+    let at_worst = at_worst.as_ref().map(|b| b.named());
+    for (i, (((name, m), (_, n)), what)) in s
         .budget_mm
         .named()
         .iter()
         .zip(s.budget_normal_mm.named().iter())
         .zip(what)
+        .enumerate()
     {
         let _ = write!(
             out,
-            "<tr><td>{name}</td><td>{what}</td>{}<td>{}</td></tr>",
-            metric_cells(m),
-            num(n.mean)
+            "<tr><td>{name}</td><td>{what}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td>{}</td></tr>",
+            um(at_worst.map(|b| *b[i].1)),
+            um(n.max),
+            um(n.rms),
+            um(m.max),
+            um(m.rms)
+        );
+    }
+    if let Some(w) = worst {
+        let _ = write!(
+            out,
+            "<tr><th>sum</th><td>head − commanded</td><th>{}</th><td colspan=4>= the head's \
+             signed contour error at t = {:.4} s, line {}, layer {} (Z {:.2} mm)</td></tr>",
+            um(Some(w.contour_error_mm.head)),
+            w.t_s,
+            w.line,
+            w.layer,
+            w.z_mm
         );
     }
     out.push_str("</table>");
+    let lag = &s.along_path_lag_mm;
+    let lag_ms = &s.along_path_lag_ms;
+    let ms = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| format!("{v:.3}"));
+    let _ = write!(
+        out,
+        "<p class=note>Across the path: components along the head's contour direction; they add \
+         up to its signed contour error (µm). Magnitudes: |stage difference|, which include the \
+         lag along the path and do not add up. Along-path lag of the head behind the plan: max \
+         {} µm ({} ms), RMS {} µm ({} ms).</p>",
+        um(lag.max),
+        ms(lag_ms.max),
+        um(lag.rms),
+        ms(lag_ms.rms)
+    );
 }
 
 fn stage_row(name: &str, st: &Stages<Metrics>) -> String {
@@ -250,13 +292,13 @@ pub fn render(
     run_table(&mut o, extra);
     o.push_str("<h2>Contour error by stage (mm)</h2>");
     contour_table(&mut o, s);
-    o.push_str("<h2>Error budget, deposition (mm)</h2>");
+    o.push_str("<h2>Error budget, deposition (µm)</h2>");
     budget_table(&mut o, s);
     figure(
         &mut o,
         "budget",
         &plots.budget_svg,
-        "Error budget: max and RMS of each stage difference (log scale).",
+        "Error budget across the path: each term's component at the worst instant (they add up to the head's contour error), and its max and RMS over deposition.",
     );
     if let Some(r) = &s.radial_deviation_mm {
         let _ = write!(
@@ -310,16 +352,19 @@ pub fn render(
         });
         let _ = write!(
             o,
-            "<h2>Worst layers (deposition, mm; {} layers in all)</h2>",
+            "<h2>Worst layers (deposition, mm; {} layers in all, numbered as in the file or from Z)</h2>",
             layers.len()
         );
         group_table(
             &mut o,
             "layer",
-            layers
-                .iter()
-                .take(10)
-                .map(|l| stage_row(&l.layer.to_string(), &l.contour_error_mm)),
+            layers.iter().take(10).map(|l| {
+                let name = match l.z_mm {
+                    Some(z) => format!("{} (Z {z:.2} mm)", l.layer),
+                    None => l.layer.to_string(),
+                };
+                stage_row(&name, &l.contour_error_mm)
+            }),
         );
     }
     if !plots.layer_maps.is_empty() {

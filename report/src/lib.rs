@@ -140,7 +140,7 @@ pub fn render_all(
     let plots = RenderedPlots {
         path_svg: path_plot::render(plot_data, opts)?,
         deviation_svg: deviation_plot::render(plot_data, opts)?,
-        budget_svg: budget_plot::render(&summary.budget_mm, opts)?,
+        budget_svg: budget_plot::render(summary, opts)?,
         layer_maps,
     };
     Ok(RenderedReport {
