@@ -1,9 +1,11 @@
 //! Per-layer maps: a layer's deposition path coloured by |head contour error|, with a colour
-//! scale shared by all maps of the report.
+//! scale shared by all maps of the report, and the worst places of the run that lie on the
+//! layer ringed and numbered with their rank in the report's worst-places table (so a 22 µm
+//! spot is found even when it is one pixel of colour).
 
 use plotters::prelude::*;
 
-use compare::{LayerTrace, Point};
+use compare::{LayerTrace, Point, WorstPlace};
 
 use super::colour_scale::{colour, quantise};
 use super::deviation_plot::unit_for;
@@ -48,10 +50,13 @@ fn coloured_runs(layer: &LayerTrace, scale_max_mm: f64) -> Vec<(f64, Vec<Point>)
     runs
 }
 
-/// Renders one layer's map; `scale_max_mm` is the top of the colour scale.
+/// Renders one layer's map; `scale_max_mm` is the top of the colour scale, `z_mm` the layer's
+/// height, `worst` the run's worst places (worst first; those on this layer are marked).
 pub fn render(
     layer: &LayerTrace,
     scale_max_mm: f64,
+    z_mm: Option<f64>,
+    worst: &[WorstPlace],
     opts: &ReportOptions,
 ) -> Result<String, ReportError> {
     let err = plot_err(PLOT);
@@ -62,7 +67,16 @@ pub fn render(
     };
     let (unit, k) = unit_for(scale_max_mm);
     let commanded = vertex_runs(layer.vertices.items());
-    let bounds = Bounds::of(layer.vertices.items().iter().map(|v| v.point))
+    // The deposition path sets the frame (a travel from home in the same layer would shrink
+    // the part to a corner); a layer of travel only falls back to all vertices.
+    let deposition = layer
+        .vertices
+        .items()
+        .iter()
+        .filter(|v| v.kind == compare::PieceKind::Deposition)
+        .map(|v| v.point);
+    let bounds = Bounds::of(deposition)
+        .or_else(|| Bounds::of(layer.vertices.items().iter().map(|v| v.point)))
         .unwrap_or(Bounds {
             min: Point::new(0.0, 0.0),
             max: Point::new(1.0, 1.0),
@@ -72,6 +86,7 @@ pub fn render(
     let aspect = (bounds.height_mm() / bounds.width_mm().max(1e-9)).clamp(0.45, 1.2);
     let height_px = (map_w * aspect) as u32 + 110;
     let (xr, yr) = bounds.equal_aspect(map_w, f64::from(height_px - 110));
+    let (xr_span_mm, xr_end_mm) = (xr.end - xr.start, xr.end);
     let step_mm = bounds.extent_mm() / 3000.0;
     let mut svg = String::new();
     {
@@ -80,9 +95,10 @@ pub fn render(
         let root = root
             .titled(
                 &format!(
-                    "{}layer {}: |head contour error| (max {} {unit})",
+                    "{}layer {}{}: |head contour error| (max {} {unit}); ◯ n = worst place n",
                     opts.title_prefix(),
                     layer.layer,
+                    z_mm.map_or(String::new(), |z| format!(" (Z {z:.2} mm)")),
                     theme::fmt_sig(layer.head_max_abs_mm * k, 3)
                 ),
                 theme::font(18),
@@ -115,6 +131,51 @@ pub fn render(
                     pts.iter().map(|p| (p.x_mm, p.y_mm)),
                     colour(level).stroke_width(3),
                 ))
+                .map_err(&err)?;
+        }
+        // Worst places on this layer, ringed; places closer than a ring's size share one
+        // label ("1, 6, 10").
+        let mm_per_px = (xr_span_mm / map_w).max(1e-9);
+        let mut marks: Vec<(Point, Vec<usize>)> = Vec::new();
+        for (rank, w) in worst.iter().enumerate().filter(|(_, w)| w.layer == layer.layer) {
+            match marks
+                .iter_mut()
+                .find(|(p, _)| p.distance_mm(w.head) < 16.0 * mm_per_px)
+            {
+                Some((_, ranks)) => ranks.push(rank + 1),
+                None => marks.push((w.head, vec![rank + 1])),
+            }
+        }
+        for (at, ranks) in &marks {
+            let at = (at.x_mm, at.y_mm);
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    at,
+                    9,
+                    theme::BLACK.stroke_width(2),
+                )))
+                .map_err(&err)?;
+            let label = ranks
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ");
+            // Labels near the right edge go to the left of their ring.
+            let left = at.0 > xr_end_mm - 80.0 * mm_per_px;
+            let (dx, hpos) = if left {
+                (-11.0, plotters::style::text_anchor::HPos::Right)
+            } else {
+                (11.0, plotters::style::text_anchor::HPos::Left)
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label,
+                    (at.0 + dx * mm_per_px, at.1 + 9.0 * mm_per_px),
+                    text(13).pos(plotters::style::text_anchor::Pos::new(
+                        hpos,
+                        plotters::style::text_anchor::VPos::Bottom,
+                    )),
+                )))
                 .map_err(&err)?;
         }
         let mut bar = ChartBuilder::on(&bar_area)

@@ -133,7 +133,17 @@ pub fn render_all(
         .map(|l| {
             Ok((
                 layer_map::file_name(l.layer),
-                layer_map::render(l, scale_max_mm, opts)?,
+                layer_map::render(
+                    l,
+                    scale_max_mm,
+                    summary
+                        .by_layer
+                        .iter()
+                        .find(|b| b.layer == l.layer)
+                        .and_then(|b| b.z_mm),
+                    &summary.worst_places,
+                    opts,
+                )?,
             ))
         })
         .collect::<Result<Vec<_>, ReportError>>()?;
