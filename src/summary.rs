@@ -63,6 +63,10 @@ pub struct RunSummary {
     pub step_rate_clamped_blocks: u64,
     /// Planned duration of the program, s.
     pub print_time_s: f64,
+    /// The slicer's own estimate from the file's comments, s (null when it states none).
+    pub slicer_estimate_s: Option<f64>,
+    /// (print_time_s − slicer_estimate_s) / slicer_estimate_s · 100.
+    pub print_time_vs_slicer_percent: Option<f64>,
     /// Simulated duration (print time plus settling), s.
     pub simulated_s: f64,
     /// Every step emitted by the firmware, per axis.
@@ -122,6 +126,12 @@ impl RunSummary {
             clamped_blocks: fw.stats.clamped_blocks,
             step_rate_clamped_blocks: fw.stats.step_rate_clamped_blocks,
             print_time_s: fw.stats.print_time_s,
+            slicer_estimate_s: fw.diagnostics.slicer_estimate_s,
+            print_time_vs_slicer_percent: fw
+                .diagnostics
+                .slicer_estimate_s
+                .filter(|e| *e > 0.0)
+                .map(|e| (fw.stats.print_time_s - e) / e * 100.0),
             simulated_s: outcome.simulated_s,
             steps: AxisSteps::from(fw.stats.steps),
             steps_sent: fw.steps_sent,

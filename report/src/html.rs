@@ -199,7 +199,7 @@ fn figure(out: &mut String, id: &str, svg: &str, caption: &str) {
 /// The run's own facts (machine, print time, steps, speed) from the caller's summary sections,
 /// as a key/value table; keys the caller did not provide are left out.
 fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value>) {
-    const KEYS: [(&str, &str); 15] = [
+    const KEYS: [(&str, &str); 17] = [
         ("machine", "machine"),
         ("nut_model", "nuts"),
         ("structure", "structure"),
@@ -208,6 +208,8 @@ fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value
         ("blocks", "blocks"),
         ("clamped_blocks", "clamped blocks"),
         ("print_time_s", "print time (s)"),
+        ("slicer_estimate_s", "slicer's estimate (s)"),
+        ("print_time_vs_slicer_percent", "print time vs slicer (%)"),
         ("steps", "steps"),
         ("steps_sent", "steps sent"),
         ("steps_received", "steps received"),
@@ -219,7 +221,7 @@ fn run_table(out: &mut String, extra: &serde_json::Map<String, serde_json::Value
     let rows: Vec<(&str, String)> = KEYS
         .iter()
         .filter_map(|(key, label)| {
-            let v = extra.get(*key)?;
+            let v = extra.get(*key).filter(|v| !v.is_null())?;
             let text = match (*key, v) {
                 ("steps", serde_json::Value::Object(m)) => ["x", "y", "z", "e"]
                     .iter()

@@ -137,7 +137,11 @@ pub fn render(
         // label ("1, 6, 10").
         let mm_per_px = (xr_span_mm / map_w).max(1e-9);
         let mut marks: Vec<(Point, Vec<usize>)> = Vec::new();
-        for (rank, w) in worst.iter().enumerate().filter(|(_, w)| w.layer == layer.layer) {
+        for (rank, w) in worst
+            .iter()
+            .enumerate()
+            .filter(|(_, w)| w.layer == layer.layer)
+        {
             match marks
                 .iter_mut()
                 .find(|(p, _)| p.distance_mm(w.head) < 16.0 * mm_per_px)

@@ -212,9 +212,14 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
         "  moves {} ({} arcs → {} chords), blocks {}, clamped blocks {} ({} by step rate)",
         s.moves, s.arcs, s.chords, s.blocks, s.clamped_blocks, s.step_rate_clamped_blocks
     )?;
+    let slicer = match (s.slicer_estimate_s, s.print_time_vs_slicer_percent) {
+        (Some(e), Some(pct)) => format!(" (slicer estimate {}, {pct:+.1} %)", hms(e)),
+        (Some(e), None) => format!(" (slicer estimate {})", hms(e)),
+        _ => String::new(),
+    };
     writeln!(
         out,
-        "  print time {}; steps x {} y {} z {} e {}; sent {} received {}",
+        "  print time {}{slicer}; steps x {} y {} z {} e {}; sent {} received {}",
         hms(s.print_time_s),
         s.steps.x,
         s.steps.y,

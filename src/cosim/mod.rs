@@ -58,6 +58,8 @@ pub struct DiagnosticsReport {
     /// The first few, as `line:column: message`.
     pub first_errors: Vec<String>,
     pub first_warnings: Vec<String>,
+    /// The slicer's own print time estimate from the file's comments, s (null if none).
+    pub slicer_estimate_s: Option<f64>,
 }
 
 impl DiagnosticsReport {
@@ -65,6 +67,7 @@ impl DiagnosticsReport {
     pub fn from_reader<R: BufRead>(reader: &gcode::CommandReader<R>, source: &str) -> Self {
         let d = reader.diagnostics();
         Self {
+            slicer_estimate_s: reader.interpreter().slicer_time_estimate_s(),
             lines: u64::from(reader.lines()),
             errors: d.errors,
             warnings: d.warnings,

@@ -163,6 +163,11 @@ impl Interpreter {
         self.state.feed_mm_s
     }
 
+    /// The slicer's estimate of the print's duration, s, if the file stated one so far.
+    pub fn slicer_time_estimate_s(&self) -> Option<f64> {
+        self.tags.time_estimate_s
+    }
+
     /// Current layer index (see [`crate::Move::layer`]).
     pub fn layer(&self) -> u32 {
         if self.tags.marked() {

@@ -73,6 +73,8 @@ pub(super) struct Tags {
     pub(super) layer_marker_seen: bool,
     /// Unnumbered markers seen (`;LAYER_CHANGE`, or `;Z:` in a file with no other marker).
     unnumbered_markers: u32,
+    /// The slicer's whole-print time estimate, s (the first one the file states).
+    pub(super) time_estimate_s: Option<f64>,
 }
 
 impl Tags {
@@ -92,6 +94,9 @@ impl Tags {
             }
             Some(Annotation::LayerHeight) if !self.layer_marker_seen => {
                 self.count_unnumbered_marker();
+            }
+            Some(Annotation::TimeEstimate(seconds)) => {
+                self.time_estimate_s.get_or_insert(seconds);
             }
             _ => {}
         }
