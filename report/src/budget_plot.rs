@@ -101,14 +101,14 @@ pub fn render(s: &ComparisonSummary, opts: &ReportOptions) -> Result<String, Rep
             ))
             .map_err(&err)?;
         let head_colour = theme::STAGE_COLOURS[3];
-        for i in 0..5 {
+        for (i, at_worst) in at_worst_um.iter().enumerate() {
             let x = i as f64;
             let colour = if i < 4 {
                 theme::STAGE_COLOURS[i]
             } else {
                 head_colour
             };
-            let mut bars = vec![(x - 0.38, x - 0.14, at_worst_um[i], colour.filled())];
+            let mut bars = vec![(x - 0.38, x - 0.14, *at_worst, colour.filled())];
             if let Some((max, rms)) = stats_um.get(i) {
                 bars.push((x - 0.12, x + 0.12, Some(*max), colour.mix(0.55).filled()));
                 bars.push((x + 0.14, x + 0.38, Some(*rms), colour.mix(0.25).filled()));
