@@ -1,5 +1,10 @@
 //! `deviation.svg`: contour error of each stage against time (the paper's Figs. 4 and 6), and
 //! below it each error-budget term's normal component against time.
+//!
+//! The top panel draws each stage as its min/max envelope per pixel column (the buckets merged
+//! to at most one per column): two outlines per stage instead of a zig-zag, so that on a long
+//! print no stage fills the panel and hides the others. The worst instant (the head's worst
+//! deposition sample) is marked with a ring and its value.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -42,6 +47,29 @@ fn zigzag(
     out
 }
 
+/// The lower and upper envelope of a series, merged to at most `columns` points each.
+fn envelope(
+    buckets: &[DeviationBucket],
+    get: impl Fn(&DeviationBucket) -> (f64, f64),
+    k: f64,
+    columns: usize,
+) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    let per = buckets.len().div_ceil(columns.max(1)).max(1);
+    let (mut lo, mut hi) = (Vec::new(), Vec::new());
+    for chunk in buckets.chunks(per) {
+        let t = 0.5 * (chunk[0].t_start_s + chunk[chunk.len() - 1].t_end_s);
+        let (a, b) = chunk
+            .iter()
+            .map(&get)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (l, h)| {
+                (a.min(l), b.max(h))
+            });
+        lo.push((t, a * k));
+        hi.push((t, b * k));
+    }
+    (lo, hi)
+}
+
 /// Reads one series' (min, max) from a bucket.
 type Getter = fn(&DeviationBucket) -> (f64, f64);
 
@@ -49,6 +77,8 @@ struct Series {
     label: &'static str,
     colour: RGBColor,
     points: Vec<(f64, f64)>,
+    /// A second outline (the lower envelope), same style, no legend entry.
+    lower: Option<Vec<(f64, f64)>>,
 }
 
 fn panel(
@@ -58,11 +88,12 @@ fn panel(
     y_desc: &str,
     series: &[Series],
     legend: bool,
+    mark: Option<(f64, f64, &str)>,
 ) -> Result<(), ReportError> {
     let err = plot_err(PLOT);
     let (lo, hi) = series
         .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .flat_map(|s| s.points.iter().chain(s.lower.iter().flatten()).map(|p| p.1))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(v), b.max(v))
         });
@@ -96,6 +127,30 @@ fn panel(
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 22, y)], style.stroke_width(2))
             });
+        if let Some(lower) = &s.lower {
+            chart
+                .draw_series(LineSeries::new(lower.iter().copied(), style))
+                .map_err(&err)?;
+        }
+    }
+    if let Some((t, v, label)) = mark {
+        chart
+            .draw_series(std::iter::once(Circle::new(
+                (t, v),
+                7,
+                theme::BLACK.stroke_width(2),
+            )))
+            .map_err(&err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                label.to_owned(),
+                (t, v),
+                text(12).pos(plotters::style::text_anchor::Pos::new(
+                    plotters::style::text_anchor::HPos::Right,
+                    plotters::style::text_anchor::VPos::Center,
+                )),
+            )))
+            .map_err(&err)?;
     }
     if legend {
         theme::draw_legend(&mut chart, 0.85, 11).map_err(&err)?;
@@ -113,8 +168,12 @@ fn max_abs(buckets: &[DeviationBucket], get: impl Fn(&DeviationBucket) -> (f64, 
         .fold(0.0, f64::max)
 }
 
-/// Renders `deviation.svg`.
-pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportError> {
+/// Renders `deviation.svg`; `worst` is the worst instant (t, head contour error mm), marked.
+pub fn render(
+    data: &PlotData,
+    worst: Option<(f64, f64)>,
+    opts: &ReportOptions,
+) -> Result<String, ReportError> {
     let err = plot_err(PLOT);
     let b = &data.deviation;
     let t_range = match (b.first(), b.last()) {
@@ -140,16 +199,27 @@ pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportErr
         .map(|(_, g)| max_abs(b, **g))
         .fold(0.0, f64::max);
     let (unit, k) = unit_for(top_max);
-    let top: Vec<Series> = stage_get
+    // Envelopes per pixel column; the head first, so the upstream stages stay on top of it.
+    let columns = (WIDTH_PX - 100) as usize;
+    let mut top: Vec<Series> = stage_get
         .named()
         .iter()
         .zip(theme::STAGE_COLOURS)
-        .map(|((name, g), colour)| Series {
-            label: name,
-            colour,
-            points: zigzag(b, **g, k),
+        .map(|((name, g), colour)| {
+            let (lo, hi) = envelope(b, **g, k, columns);
+            Series {
+                label: name,
+                colour,
+                points: hi,
+                lower: Some(lo),
+            }
         })
         .collect();
+    top.reverse();
+    let worst_label = worst.map(|(_, e)| format!("worst {} {unit}  ", theme::fmt_sig(e * k, 3)));
+    let mark = worst
+        .zip(worst_label.as_deref())
+        .map(|((t, e), label)| (t, e * k, label));
     let mut svg = String::new();
     {
         let height = TOP_PX + 4 * PANEL_PX + 40;
@@ -164,11 +234,12 @@ pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportErr
         let (top_area, rest) = root.split_vertically(TOP_PX);
         panel(
             &top_area,
-            "contour error by stage (signed, left of travel positive)",
+            "contour error by stage: min/max envelope per pixel column (signed, left of travel positive)",
             t_range.clone(),
             &format!("contour error ({unit})"),
             &top,
             true,
+            mark,
         )?;
         let panels = rest.split_evenly((4, 1));
         let titles = [
@@ -188,8 +259,9 @@ pub fn render(data: &PlotData, opts: &ReportOptions) -> Result<String, ReportErr
                 label: name,
                 colour,
                 points: zigzag(b, **g, k),
+                lower: None,
             }];
-            panel(area, title, t_range.clone(), unit, &s, false)?;
+            panel(area, title, t_range.clone(), unit, &s, false, None)?;
         }
         root.present().map_err(&err)?;
     }

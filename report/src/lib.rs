@@ -149,7 +149,14 @@ pub fn render_all(
         .collect::<Result<Vec<_>, ReportError>>()?;
     let plots = RenderedPlots {
         path_svg: path_plot::render(plot_data, opts)?,
-        deviation_svg: deviation_plot::render(plot_data, opts)?,
+        deviation_svg: deviation_plot::render(
+            plot_data,
+            summary
+                .worst_places
+                .first()
+                .map(|w| (w.t_s, w.contour_error_mm.head)),
+            opts,
+        )?,
         budget_svg: budget_plot::render(summary, opts)?,
         layer_maps,
     };
