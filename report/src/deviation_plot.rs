@@ -47,13 +47,16 @@ fn zigzag(
     out
 }
 
+/// Points (t, value) of one outline.
+type Polyline = Vec<(f64, f64)>;
+
 /// The lower and upper envelope of a series, merged to at most `columns` points each.
 fn envelope(
     buckets: &[DeviationBucket],
     get: impl Fn(&DeviationBucket) -> (f64, f64),
     k: f64,
     columns: usize,
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+) -> (Polyline, Polyline) {
     let per = buckets.len().div_ceil(columns.max(1)).max(1);
     let (mut lo, mut hi) = (Vec::new(), Vec::new());
     for chunk in buckets.chunks(per) {
