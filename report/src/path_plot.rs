@@ -23,7 +23,8 @@ fn deviation(p: &TracePoint, which: PathDeviation) -> Point {
 }
 
 /// The amplification used: the caller's, or the power of ten that makes the largest drawn
-/// deviation about 2–20 % of the layer's extent (at least 1, at most 10⁶).
+/// deviation about 0.5–5 % of the layer's extent (at least 1, at most 10⁶): larger, a long
+/// print's corner spikes cover the layer.
 pub fn amplification(layer: &LayerTrace, opts: &ReportOptions) -> f64 {
     if let Some(a) = opts.amplification {
         return a;
@@ -40,7 +41,7 @@ pub fn amplification(layer: &LayerTrace, opts: &ReportOptions) -> f64 {
     if max_dev <= 0.0 {
         return 1.0;
     }
-    let k = (0.2 * extent / max_dev).log10().floor().clamp(0.0, 6.0);
+    let k = (0.05 * extent / max_dev).log10().floor().clamp(0.0, 6.0);
     10f64.powf(k)
 }
 
