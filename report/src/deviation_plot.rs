@@ -106,7 +106,7 @@ fn panel(
         .margin_right(20)
         .x_label_area_size(34)
         .y_label_area_size(70)
-        .build_cartesian_2d(t_range, value_range(lo.min(0.0), hi.max(0.0)))
+        .build_cartesian_2d(t_range.clone(), value_range(lo.min(0.0), hi.max(0.0)))
         .map_err(&err)?;
     chart
         .configure_mesh()
@@ -144,10 +144,12 @@ fn panel(
                 theme::BLACK.stroke_width(2),
             )))
             .map_err(&err)?;
+        // The label to the left of the ring (7 px radius, about 1/800 of the range per px).
+        let px_s = (t_range.end - t_range.start) / 800.0;
         chart
             .draw_series(std::iter::once(Text::new(
                 label.to_owned(),
-                (t, v),
+                (t - 9.0 * px_s, v),
                 text(12).pos(plotters::style::text_anchor::Pos::new(
                     plotters::style::text_anchor::HPos::Right,
                     plotters::style::text_anchor::VPos::Center,

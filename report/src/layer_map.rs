@@ -95,8 +95,11 @@ pub fn render(
         let root = root
             .titled(
                 &format!(
-                    "{}layer {}{}: |head contour error| (max {} {unit}); ◯ n = worst place n",
-                    opts.title_prefix(),
+                    "{}layer {}{}: |head contour error|, max {} {unit}; ◯ n: worst place n",
+                    // The file name only: the maps' title has little room.
+                    std::path::Path::new(&opts.title)
+                        .file_name()
+                        .map_or(String::new(), |n| format!("{}: ", n.to_string_lossy())),
                     layer.layer,
                     z_mm.map_or(String::new(), |z| format!(" (Z {z:.2} mm)")),
                     theme::fmt_sig(layer.head_max_abs_mm * k, 3)
