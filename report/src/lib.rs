@@ -133,14 +133,31 @@ pub fn render_all(
         .map(|l| {
             Ok((
                 layer_map::file_name(l.layer),
-                layer_map::render(l, scale_max_mm, opts)?,
+                layer_map::render(
+                    l,
+                    scale_max_mm,
+                    summary
+                        .by_layer
+                        .iter()
+                        .find(|b| b.layer == l.layer)
+                        .and_then(|b| b.z_mm),
+                    &summary.worst_places,
+                    opts,
+                )?,
             ))
         })
         .collect::<Result<Vec<_>, ReportError>>()?;
     let plots = RenderedPlots {
         path_svg: path_plot::render(plot_data, opts)?,
-        deviation_svg: deviation_plot::render(plot_data, opts)?,
-        budget_svg: budget_plot::render(&summary.budget_mm, opts)?,
+        deviation_svg: deviation_plot::render(
+            plot_data,
+            summary
+                .worst_places
+                .first()
+                .map(|w| (w.t_s, w.contour_error_mm.head)),
+            opts,
+        )?,
+        budget_svg: budget_plot::render(summary, opts)?,
         layer_maps,
     };
     Ok(RenderedReport {

@@ -16,15 +16,17 @@ mod plant_stage;
 mod recorder;
 mod structure;
 mod timestep;
+pub mod trace;
 
 pub use batch::{Batch, FirmwareMessage, Mark, MarkEvent};
 pub use firmware_stage::{FirmwareStageConfig, BATCH_STEPS};
 pub use pacing::{Pacer, PacingStats};
 pub use planned::{PlannedState, PlannedTrajectory};
 pub use plant_stage::{NutModel, PlantStage, PlantStageConfig, SampleSink};
-pub use recorder::{Recorder, RecorderOptions, DEFAULT_MAX_TRACE_BYTES, TRACE_HEADER};
+pub use recorder::{Recorder, RecorderOptions, DEFAULT_MAX_TRACE_BYTES};
 pub use structure::{Deflection, FlexibleStructure, RigidStructure, Structure};
 pub use timestep::choose_dt_s;
+pub use trace::TRACE_HEADER;
 
 use std::io::BufRead;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
@@ -56,6 +58,8 @@ pub struct DiagnosticsReport {
     /// The first few, as `line:column: message`.
     pub first_errors: Vec<String>,
     pub first_warnings: Vec<String>,
+    /// The slicer's own print time estimate from the file's comments, s (null if none).
+    pub slicer_estimate_s: Option<f64>,
 }
 
 impl DiagnosticsReport {
@@ -63,6 +67,7 @@ impl DiagnosticsReport {
     pub fn from_reader<R: BufRead>(reader: &gcode::CommandReader<R>, source: &str) -> Self {
         let d = reader.diagnostics();
         Self {
+            slicer_estimate_s: reader.interpreter().slicer_time_estimate_s(),
             lines: u64::from(reader.lines()),
             errors: d.errors,
             warnings: d.warnings,

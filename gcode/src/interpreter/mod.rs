@@ -163,9 +163,18 @@ impl Interpreter {
         self.state.feed_mm_s
     }
 
-    /// Current layer index (0 before the first layer marker).
+    /// The slicer's estimate of the print's duration, s, if the file stated one so far.
+    pub fn slicer_time_estimate_s(&self) -> Option<f64> {
+        self.tags.time_estimate_s
+    }
+
+    /// Current layer index (see [`crate::Move::layer`]).
     pub fn layer(&self) -> u32 {
-        self.tags.layer
+        if self.tags.marked() {
+            self.tags.layer
+        } else {
+            self.state.z_layers.layer
+        }
     }
 
     /// Active tool.
