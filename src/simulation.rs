@@ -349,7 +349,8 @@ impl<'m> Simulation<'m> {
             return Ok((dt, "set by --dt".to_string()));
         }
         let profile = self.machine.profile();
-        let (dt, why) = cosim::choose_dt_s(self.nut_model, profile.actuator.natural_frequency_hz);
+        let (dt, why) =
+            cosim::choose_dt_s(self.nut_model, profile.actuator.max_natural_frequency_hz());
         Ok((dt, why.to_string()))
     }
 

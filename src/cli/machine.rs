@@ -1,4 +1,4 @@
-//! `stepflex machine list|show NAME`: the built-in machine profiles.
+//! `stepflex machine list|show NAME`: the built-in machine profiles, with their sources.
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
@@ -17,7 +17,8 @@ pub struct MachineArgs {
 pub enum MachineAction {
     /// List the built-in machine profiles.
     List,
-    /// Print a profile as TOML (readable back with `--machine FILE`).
+    /// Print a profile, resolved (its `base` merged in), as TOML with a comment on each key
+    /// (readable back with `--machine FILE`).
     Show {
         /// Preset name or TOML file.
         #[arg(default_value = machine::DEFAULT_PRESET)]
@@ -40,11 +41,14 @@ pub fn run(args: MachineArgs) -> anyhow::Result<ExitCode> {
                     ""
                 };
                 writeln!(out, "{name}{default}\n    {}", p.profile().description)?;
+                if !p.profile().source.is_empty() {
+                    writeln!(out, "    source: {}", p.profile().source)?;
+                }
             }
         }
         MachineAction::Show { name, set } => {
             let machine = stepflex::Machine::load_with(&name, &set)?;
-            write!(out, "{}", machine.profile().to_toml())?;
+            write!(out, "{}", machine.profile().to_commented_toml())?;
         }
     }
     out.flush()?;

@@ -82,7 +82,7 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
         let microsteps = f(name, "microsteps")?;
         let full = f_or(name, "full_steps_per_rotation", 200.0)?;
         let gear = match cfg.get_opt(name, "gear_ratio") {
-            Some(v) => gear_ratio(&v.value).ok_or_else(|| {
+            Some(v) => super::parse_gear_ratio(&v.value).ok_or_else(|| {
                 err(
                     path,
                     format!("[{name}] gear_ratio: cannot read '{}'", v.value),
@@ -173,30 +173,4 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
         pressure_advance_s: f_or("extruder", "pressure_advance", 0.0)?,
         ignored_sections,
     })
-}
-
-/// Klipper's `gear_ratio: 80:16, 3:1` → the product of the ratios.
-fn gear_ratio(text: &str) -> Option<f64> {
-    let mut ratio = 1.0;
-    for pair in text.split(',') {
-        let (a, b) = pair.split_once(':')?;
-        let (a, b): (f64, f64) = (a.trim().parse().ok()?, b.trim().parse().ok()?);
-        if !(a > 0.0 && b > 0.0) {
-            return None;
-        }
-        ratio *= a / b;
-    }
-    Some(ratio)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn gear_ratios_multiply() {
-        assert_eq!(gear_ratio("80:16"), Some(5.0));
-        assert_eq!(gear_ratio("80:16, 3:1"), Some(15.0));
-        assert_eq!(gear_ratio("80"), None);
-    }
 }

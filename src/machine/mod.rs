@@ -1,11 +1,15 @@
 //! Machine profiles: TOML descriptions of a machine (axes, firmware, actuators, structure),
 //! built-in presets, `--set key=value` overrides and validation.
 
+mod actuator_spec;
+mod annotate;
+mod inherit;
 pub mod klipper_cfg;
 mod overrides;
 mod presets;
 mod profile;
 mod resolved;
+mod steps;
 mod to_stages;
 mod validate;
 
@@ -13,6 +17,7 @@ pub use overrides::apply_overrides;
 pub use presets::{preset, preset_names, preset_toml, DEFAULT_PRESET};
 pub use profile::*;
 pub use resolved::{klipper_from_profile, Machine, PRINTER_CFG_BASE};
+pub use steps::{parse_gear_ratio, DEFAULT_FULL_STEPS_PER_ROTATION};
 pub use validate::validate;
 
 use std::path::Path;
@@ -35,26 +40,25 @@ pub enum ProfileError {
     Invalid { key: String, message: String },
 }
 
-/// Load a profile by preset name or TOML file path, apply overrides, validate.
+/// Load a profile by preset name or TOML file path (resolving its `base`), apply overrides,
+/// validate.
 pub fn load(name_or_path: &str, overrides: &[String]) -> Result<MachineProfile, ProfileError> {
-    let (origin, text) = if let Some(text) = preset_toml(name_or_path) {
-        (format!("preset '{name_or_path}'"), text.to_string())
+    let (origin, text, dir) = if let Some(text) = preset_toml(name_or_path) {
+        (format!("preset '{name_or_path}'"), text.to_string(), None)
     } else if name_or_path.ends_with(".toml") || Path::new(name_or_path).exists() {
         let text = std::fs::read_to_string(name_or_path).map_err(|source| ProfileError::Io {
             path: name_or_path.to_string(),
             source,
         })?;
-        (name_or_path.to_string(), text)
+        let dir = Path::new(name_or_path).parent().map(Path::to_path_buf);
+        (name_or_path.to_string(), text, dir)
     } else {
         return Err(ProfileError::UnknownMachine {
             name: name_or_path.to_string(),
             known: preset_names().join(", "),
         });
     };
-    let profile = MachineProfile::from_toml(&text).map_err(|message| ProfileError::Parse {
-        origin: origin.clone(),
-        message,
-    })?;
+    let profile = inherit::profile_from_text(&text, &origin, dir.as_deref())?;
     let profile = apply_overrides(profile, overrides)?;
     validate(&profile)?;
     Ok(profile)

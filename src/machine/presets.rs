@@ -1,4 +1,5 @@
-//! Built-in machine presets, embedded in the binary as TOML.
+//! Built-in machine presets, embedded in the binary as TOML (a preset may name another as its
+//! `base`).
 
 use super::MachineProfile;
 
@@ -18,6 +19,16 @@ const PRESETS: &[(&str, &str)] = &[
         "modern-cartesian",
         include_str!("presets/modern-cartesian.toml"),
     ),
+    (
+        "ender3v2-marlin",
+        include_str!("presets/ender3v2-marlin.toml"),
+    ),
+    (
+        "ender3v2-klipper",
+        include_str!("presets/ender3v2-klipper.toml"),
+    ),
+    ("prusa-mk3s", include_str!("presets/prusa-mk3s.toml")),
+    ("voron24", include_str!("presets/voron24.toml")),
 ];
 
 /// Names of the built-in presets, default first.
@@ -36,6 +47,7 @@ pub fn preset_toml(name: &str) -> Option<&'static str> {
 /// A preset parsed (the embedded presets are checked by a test to parse and validate).
 pub fn preset(name: &str) -> Option<MachineProfile> {
     preset_toml(name).map(|text| {
-        MachineProfile::from_toml(text).unwrap_or_else(|e| panic!("built-in preset {name}: {e}"))
+        super::inherit::profile_from_text(text, name, None)
+            .unwrap_or_else(|e| panic!("built-in preset {name}: {e}"))
     })
 }

@@ -9,6 +9,12 @@ pub struct MachineProfile {
     pub name: String,
     #[serde(default)]
     pub description: String,
+    /// Where the numbers come from (firmware configuration, manufacturer documentation).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub source: String,
+    /// How the motors move the head: `cartesian` (the default), `corexy` or `bedslinger`.
+    #[serde(default)]
+    pub kinematics: Kinematics,
     pub axes: Axes,
     pub firmware: Firmware,
     pub actuator: Actuator,
@@ -28,12 +34,41 @@ pub struct Axes {
     pub e: Axis,
 }
 
-/// One axis of the firmware's Cartesian kinematics.
+/// The machine's kinematics: which motors move the head along X and Y.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kinematics {
+    /// One motor per axis, the head moves in X and Y on a gantry.
+    #[default]
+    Cartesian,
+    /// Two belts, motors A and B: X = (A + B)/2, Y = (A − B)/2 (Klipper's `corexy`).
+    CoreXy,
+    /// Cartesian, with Y moving the bed (Ender-3, Prusa MK3S): the firmware plans it as
+    /// `cartesian`; the plant models the head relative to the bed, which is the same motion.
+    Bedslinger,
+}
+
+impl Kinematics {
+    /// The name used in profiles.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Cartesian => "cartesian",
+            Kinematics::CoreXy => "corexy",
+            Kinematics::Bedslinger => "bedslinger",
+        }
+    }
+}
+
+/// One axis of the firmware's kinematics. In a profile the step length is given one of three
+/// ways (see [`StepDefinition`]): `step_mm`, `steps_per_mm`, or `rotation_distance_mm` +
+/// `microsteps` (+ `full_steps_per_rotation`, `gear_ratio`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "super::steps::AxisSpec", into = "super::steps::AxisSpec")]
 pub struct Axis {
-    /// Travel per (micro)step, mm.
+    /// Travel per (micro)step, mm (computed from [`Axis::steps`] when that is not `StepMm`).
     pub step_mm: f64,
+    /// How the profile stated the step length.
+    pub steps: StepDefinition,
     pub max_velocity_mm_s: f64,
     /// The driver's/motor's step-rate limit, steps/s.
     pub max_step_rate_hz: f64,
@@ -90,12 +125,33 @@ pub struct Firmware {
     pub dir_setup_ns: u32,
 }
 
-/// Stepper/leadscrew nut response to one step (second order).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+pub use super::steps::StepDefinition;
+
+/// Stepper/drive response to one step (second order), per axis: a profile gives `[actuator]`
+/// (both axes alike) and/or `[actuator.x]`, `[actuator.y]` (which override it key by key).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "super::actuator_spec::ActuatorSpec",
+    into = "super::actuator_spec::ActuatorSpec"
+)]
 pub struct Actuator {
+    pub x: AxisActuator,
+    pub y: AxisActuator,
+}
+
+/// One axis's drive: natural frequency and damping ratio of its response to a step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisActuator {
     pub natural_frequency_hz: f64,
     pub damping_ratio: f64,
+}
+
+impl Actuator {
+    /// The highest natural frequency of the axes (what the plant's time step must resolve), Hz.
+    pub fn max_natural_frequency_hz(&self) -> f64 {
+        self.x.natural_frequency_hz.max(self.y.natural_frequency_hz)
+    }
 }
 
 /// The three guide beams (lateral 1, lateral 2, central): round steel bars.
@@ -177,9 +233,17 @@ pub struct Frame {
 }
 
 impl MachineProfile {
-    /// Parse a profile from TOML text (unknown keys are errors).
+    /// Parse a complete profile from TOML text (unknown keys are errors; a `base` key needs
+    /// [`super::load`] or [`super::Machine::from_toml`], which resolve it).
     pub fn from_toml(text: &str) -> Result<Self, String> {
         toml::from_str(text).map_err(|e| one_line(text, &e))
+    }
+
+    /// The profile as TOML with a comment above each key saying what it means and its unit
+    /// (what `stepflex machine show` prints); [`from_toml`](Self::from_toml) reads it back to
+    /// the same profile.
+    pub fn to_commented_toml(&self) -> String {
+        super::annotate::annotate(&self.to_toml())
     }
 
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
@@ -190,7 +254,7 @@ impl MachineProfile {
 
 /// A TOML error as one line: `line L, column C: message` (toml's own text spans five lines
 /// with a source excerpt), with serde's untagged-enum message replaced by the values allowed.
-fn one_line(text: &str, e: &toml::de::Error) -> String {
+pub(super) fn one_line(text: &str, e: &toml::de::Error) -> String {
     let mut message = e.message().trim().replace('\n', " ");
     if message.contains("did not match any variant") {
         message = "expected a number, or the keyword this key allows (\"none\" for \

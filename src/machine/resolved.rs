@@ -74,6 +74,10 @@ impl Machine {
             }
         );
         profile.firmware.dialect = Dialect::Klipper;
+        profile.kinematics = match k.kinematics {
+            firmware_sim::klipper::KlipperKinematics::Cartesian => super::Kinematics::Cartesian,
+            firmware_sim::klipper::KlipperKinematics::CoreXy => super::Kinematics::CoreXy,
+        };
         profile.firmware.timer_hz = u64::from(k.mcu_clock_hz);
         profile.firmware.acceleration = super::Acceleration::Value(k.max_accel_mm_s2);
         for (axis, stepper, v, a) in [
@@ -97,12 +101,14 @@ impl Machine {
             ),
         ] {
             axis.step_mm = stepper.step_distance_mm;
+            axis.steps = super::StepDefinition::StepMm;
             axis.min_mm = stepper.position_min_mm;
             axis.max_mm = stepper.position_max_mm;
             axis.max_velocity_mm_s = v;
             axis.max_accel_mm_s2 = a;
         }
         profile.axes.e.step_mm = k.extruder.step_distance_mm;
+        profile.axes.e.steps = super::StepDefinition::StepMm;
         validate(&profile)?;
         Ok(Machine {
             profile,
@@ -141,12 +147,10 @@ impl Machine {
         Machine::load(name_or_path)?.with_assignments(overrides)
     }
 
-    /// A profile given as TOML text; `origin` names it in messages.
+    /// A profile given as TOML text; `origin` names it in messages (a `base` file path is
+    /// taken from the current directory).
     pub fn from_toml(text: &str, origin: &str) -> Result<Machine, ProfileError> {
-        let profile = MachineProfile::from_toml(text).map_err(|message| ProfileError::Parse {
-            origin: origin.to_string(),
-            message,
-        })?;
+        let profile = super::inherit::profile_from_text(text, origin, None)?;
         validate(&profile)?;
         Ok(Machine {
             profile,
@@ -205,6 +209,9 @@ impl Machine {
 /// that gives the profile's junction deviation (δ = v²(√2 − 1)/a, Klipper's own relation).
 pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
     let mut k = KlipperConfig::cartesian_default();
+    if p.kinematics == super::Kinematics::CoreXy {
+        k.kinematics = firmware_sim::klipper::KlipperKinematics::CoreXy;
+    }
     let accel = p
         .firmware
         .acceleration

@@ -78,14 +78,17 @@ impl MachineProfile {
         }
     }
 
-    /// Actuator parameters of the X and Y leadscrews (SI).
+    /// Actuator parameters of the X and Y drives (SI), each axis its own.
     pub fn actuator_params(&self) -> (ActuatorParams, ActuatorParams) {
-        let of = |a: &Axis| ActuatorParams {
+        let of = |a: &Axis, d: &super::AxisActuator| ActuatorParams {
             step_length_m: a.step_mm * 1e-3,
-            natural_frequency_hz: self.actuator.natural_frequency_hz,
-            damping_ratio: self.actuator.damping_ratio,
+            natural_frequency_hz: d.natural_frequency_hz,
+            damping_ratio: d.damping_ratio,
         };
-        (of(&self.axes.x), of(&self.axes.y))
+        (
+            of(&self.axes.x, &self.actuator.x),
+            of(&self.axes.y, &self.actuator.y),
+        )
     }
 }
 

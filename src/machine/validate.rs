@@ -101,20 +101,31 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
             ));
         }
     }
-    within(
-        "actuator.natural_frequency_hz",
-        p.actuator.natural_frequency_hz,
-        0.1,
-        20_000.0,
-        "Hz",
-    )?;
-    within(
-        "actuator.damping_ratio",
-        p.actuator.damping_ratio,
-        1e-4,
-        10.0,
-        "",
-    )?;
+    for (name, a) in [("x", &p.actuator.x), ("y", &p.actuator.y)] {
+        within(
+            &format!("actuator.{name}.natural_frequency_hz"),
+            a.natural_frequency_hz,
+            0.1,
+            20_000.0,
+            "Hz",
+        )?;
+        within(
+            &format!("actuator.{name}.damping_ratio"),
+            a.damping_ratio,
+            1e-4,
+            10.0,
+            "",
+        )?;
+    }
+    if p.kinematics == super::Kinematics::CoreXy
+        && p.firmware.dialect == firmware_sim::Dialect::Stepflex
+    {
+        return Err(invalid(
+            "kinematics",
+            "corexy needs firmware.dialect = \"klipper\" (the stepflex firmware plans one \
+             motor per axis: cartesian or bedslinger)",
+        ));
+    }
     within("beams.diameter_mm", p.beams.diameter_mm, 0.1, 1000.0, "mm")?;
     within("beams.length_mm", p.beams.length_mm, 1.0, 1e5, "mm")?;
     within(

@@ -1,0 +1,86 @@
+//! Comments for `stepflex machine show`: each key of a serialised profile gets the line that
+//! says what it is and its unit. Comments are TOML comments, so the annotated text reads back
+//! to the same profile.
+
+/// `(section, key, comment)`; section `axes.*` matches every axis, key `""` the header.
+const DOCS: &[(&str, &str, &str)] = &[
+    ("", "name", "Profile name (what summaries call the machine)."),
+    ("", "kinematics", "cartesian | corexy (needs firmware.dialect = \"klipper\") | bedslinger (Y moves the bed; planned as cartesian)."),
+    ("axes.*", "", "Axis: give the step length one way: step_mm, steps_per_mm (Marlin M92), or rotation_distance_mm + microsteps [+ full_steps_per_rotation, gear_ratio] (Klipper)."),
+    ("axes.*", "step_mm", "Travel per (micro)step, mm."),
+    ("axes.*", "steps_per_mm", "Marlin's DEFAULT_AXIS_STEPS_PER_UNIT / M92: step_mm = 1/steps_per_mm."),
+    ("axes.*", "rotation_distance_mm", "Klipper: mm per output rotation; step_mm = rotation_distance_mm / (full_steps_per_rotation · microsteps · gear_ratio)."),
+    ("axes.*", "microsteps", "Driver microsteps per full step."),
+    ("axes.*", "full_steps_per_rotation", "Motor full steps per rotation (200 for 1.8°, 400 for 0.9°)."),
+    ("axes.*", "gear_ratio", "Klipper gear_ratio \"a:b[, c:d]\": motor turns per output turn."),
+    ("axes.*", "max_velocity_mm_s", "Top speed of the axis, mm/s (Marlin M203)."),
+    ("axes.*", "max_step_rate_hz", "Step-rate limit of driver and firmware, steps/s."),
+    ("axes.*", "max_accel_mm_s2", "Axis acceleration limit, mm/s² (Marlin M201)."),
+    ("axes.*", "min_mm", "Soft travel limit, machine coordinates, mm."),
+    ("axes.*", "max_mm", "Soft travel limit, machine coordinates, mm."),
+    ("firmware", "", "Firmware: dialect and planner settings."),
+    ("firmware", "dialect", "stepflex (grbl-style planner) | klipper (Klipper's toolhead: square_corner_velocity from junction_deviation_mm)."),
+    ("firmware", "acceleration", "Print acceleration, mm/s² (Marlin M204 P/S, Klipper max_accel), or \"none\" for constant-speed segments."),
+    ("firmware", "junction_deviation_mm", "Cornering: junction deviation, mm (Klipper: δ = scv²(√2−1)/accel)."),
+    ("firmware", "arc_tolerance_mm", "Chord error allowed when G2/G3 arcs are cut into segments, mm."),
+    ("firmware", "lookahead_blocks", "Planner queue length, blocks (16)."),
+    ("firmware", "timer_hz", "Step timer (MCU clock for klipper), Hz."),
+    ("firmware", "soft_limits", "Moves outside the travel: error | clamp | off."),
+    ("firmware", "min_pulse_ns", "Minimum STEP pulse width, ns."),
+    ("firmware", "dir_setup_ns", "DIR set-up time before a STEP edge, ns."),
+    ("actuator", "", "Drive response to a step (second order); [actuator.x] / [actuator.y] override per axis."),
+    ("actuator", "natural_frequency_hz", "Natural frequency of the drive, Hz."),
+    ("actuator", "damping_ratio", "Damping ratio of the drive (dimensionless)."),
+    ("actuator.*", "natural_frequency_hz", "Natural frequency of this axis's drive, Hz."),
+    ("actuator.*", "damping_ratio", "Damping ratio of this axis's drive."),
+    ("beams", "", "Guide beams (lateral 1, lateral 2, central): round bars."),
+    ("beams", "diameter_mm", "Bar diameter, mm."),
+    ("beams", "length_mm", "Bar length, mm."),
+    ("beams", "youngs_modulus_pa", "Young's modulus, Pa."),
+    ("beams", "density_kg_m3", "Density, kg/m³."),
+    ("beams", "elements_per_beam", "Finite elements per beam (1 = the paper's model)."),
+    ("support", "k_n_per_m", "Support stiffness, N/m, or \"rigid\"."),
+    ("support", "beta_s", "Stiffness-proportional damping of the supports, s."),
+    ("head", "mass_kg", "Moving head mass, kg."),
+    ("head", "izz_kg_m2", "Head inertia about Z, kg·m²."),
+    ("damping", "", "Rayleigh damping of the beams, C = alpha·M + beta·K."),
+    ("damping", "alpha_per_s", "Mass-proportional coefficient, 1/s."),
+    ("damping", "beta_s", "Stiffness-proportional coefficient, s."),
+    ("frame", "origin_x_mm", "Machine X of lateral beam 1, mm (shifts the structure under the file)."),
+    ("frame", "origin_y_mm", "Machine Y of the lateral beams' first node, mm."),
+];
+
+fn doc(section: &str, key: &str) -> Option<&'static str> {
+    let generic = match section.split_once('.') {
+        Some((head, _)) => format!("{head}.*"),
+        None => section.to_string(),
+    };
+    DOCS.iter()
+        .find(|(s, k, _)| *k == key && (*s == section || *s == generic))
+        .map(|(_, _, d)| *d)
+}
+
+/// `text` (a serialised profile) with a comment line above each documented key and header.
+pub fn annotate(text: &str) -> String {
+    let mut out = String::with_capacity(text.len() * 2);
+    let mut section = String::new();
+    for line in text.lines() {
+        let trimmed = line.trim();
+        let comment = if let Some(header) = trimmed.strip_prefix('[') {
+            section = header.trim_end_matches(']').trim().to_string();
+            doc(&section, "")
+        } else if let Some((key, _)) = trimmed.split_once('=') {
+            doc(&section, key.trim())
+        } else {
+            None
+        };
+        if let Some(c) = comment {
+            out.push_str("# ");
+            out.push_str(c);
+            out.push('\n');
+        }
+        out.push_str(line);
+        out.push('\n');
+    }
+    out
+}
