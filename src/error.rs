@@ -41,6 +41,13 @@ pub enum Error {
         #[source]
         error: firmware_sim::FirmwareError,
     },
+    /// The file's moves leave the machine's travel, found before the run; the message names
+    /// the fixes.
+    #[error("{source_name}: {message}")]
+    DoesNotFit {
+        source_name: String,
+        message: String,
+    },
     /// The structural model could not be built or diverged.
     #[error("plant: {0}")]
     Plant(#[from] plant::PlantError),
@@ -136,6 +143,7 @@ impl Error {
             Error::Gcode { error, .. } => error.code != gcode::ErrorCode::Io,
             Error::NotGcode { .. }
             | Error::Firmware { .. }
+            | Error::DoesNotFit { .. }
             | Error::Profile(_)
             | Error::InvalidSetting { .. }
             | Error::LimitExceeded(_)

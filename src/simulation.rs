@@ -55,6 +55,15 @@ pub struct Input {
     reader: Box<dyn BufRead + Send>,
     name: String,
     size_bytes: Option<u64>,
+    /// Where the program can be read a second time (for the pre-run fit check).
+    rescan: Option<Rescan>,
+}
+
+/// A second way to read an input: its file, or its bytes.
+#[derive(Debug, Clone)]
+enum Rescan {
+    Path(PathBuf),
+    Bytes(Arc<[u8]>),
 }
 
 impl std::fmt::Debug for Input {
@@ -74,6 +83,7 @@ impl Input {
                 reader: Box::new(BufReader::with_capacity(1 << 16, std::io::stdin())),
                 name: "<stdin>".into(),
                 size_bytes: None,
+                rescan: None,
             });
         }
         let input_error = |source| Error::Input {
@@ -93,6 +103,7 @@ impl Input {
             reader: Box::new(BufReader::with_capacity(1 << 16, file)),
             name: path.display().to_string(),
             size_bytes: Some(meta.len()),
+            rescan: Some(Rescan::Path(path.to_path_buf())),
         })
     }
 
@@ -102,6 +113,7 @@ impl Input {
             reader: Box::new(reader),
             name: name.into(),
             size_bytes: None,
+            rescan: None,
         }
     }
 
@@ -110,9 +122,10 @@ impl Input {
         let bytes: Arc<[u8]> = bytes.into();
         let size = bytes.len() as u64;
         Input {
-            reader: Box::new(std::io::Cursor::new(SharedBytes(bytes))),
+            reader: Box::new(std::io::Cursor::new(SharedBytes(bytes.clone()))),
             name: name.into(),
             size_bytes: Some(size),
+            rescan: Some(Rescan::Bytes(bytes)),
         }
     }
 
@@ -287,8 +300,27 @@ impl<'m> Simulation<'m> {
             Box::new(std::io::BufWriter::with_capacity(1 << 16, file));
         let run = self.run_with(input, Some((trace, path)), &mut |_| {}, progress)?;
         run.write_report_files(out.path())?;
+        self.write_machine_toml(out.path())?;
         let dir = out.commit()?;
         Ok((run, dir))
+    }
+
+    /// `machine.toml`: the profile as simulated (base merged, overrides applied), which
+    /// `--machine` reads back to the same machine.
+    fn write_machine_toml(&self, dir: &Path) -> Result<(), Error> {
+        let mut text = format!(
+            "# The machine of this run: {} with {} override(s){}\n",
+            self.machine.origin(),
+            self.machine.overrides().len(),
+            if self.machine.overrides().is_empty() {
+                String::new()
+            } else {
+                format!(": --set {}", self.machine.overrides().join(" --set "))
+            }
+        );
+        text.push_str(&self.machine.profile().to_commented_toml());
+        let path = dir.join("machine.toml");
+        std::fs::write(&path, text).map_err(|e| Error::io("cannot write", &path, e))
     }
 
     fn check(&self) -> Result<(), Error> {
@@ -343,6 +375,37 @@ impl<'m> Simulation<'m> {
         Ok(())
     }
 
+    /// Before simulating: the file's moves against the machine's travel (see
+    /// [`crate::machine::fit`]); a file that would stop at a soft limit fails now, naming the
+    /// fixes.
+    fn check_fit(&self, rescan: &Rescan, name: &str) -> Result<(), Error> {
+        let profile = self.machine.profile();
+        if profile.firmware.soft_limits != crate::machine::SoftLimits::Error {
+            return Ok(());
+        }
+        let extent = match rescan {
+            Rescan::Path(path) => {
+                let file =
+                    std::fs::File::open(path).map_err(|e| Error::io("cannot open", path, e))?;
+                crate::machine::fit::file_extent(
+                    BufReader::with_capacity(1 << 16, file),
+                    self.gcode,
+                    profile,
+                )
+            }
+            Rescan::Bytes(bytes) => {
+                crate::machine::fit::file_extent(&bytes[..], self.gcode, profile)
+            }
+        };
+        match crate::machine::fit::misfit_message(&extent, profile) {
+            Some(message) => Err(Error::DoesNotFit {
+                source_name: name.to_string(),
+                message,
+            }),
+            None => Ok(()),
+        }
+    }
+
     /// The plant time step and why it was chosen.
     pub fn time_step_s(&self) -> Result<(f64, String), Error> {
         if let Some(dt) = self.dt_s {
@@ -374,6 +437,9 @@ impl<'m> Simulation<'m> {
             }
         }
         let profile = self.machine.profile();
+        if let Some(rescan) = &input.rescan {
+            self.check_fit(rescan, &input.name)?;
+        }
         let (dt_s, dt_reason) = self.time_step_s()?;
         let (actuator_x, actuator_y) = profile.actuator_params();
         let source_name = input.name.clone();
@@ -436,6 +502,8 @@ impl<'m> Simulation<'m> {
         let setup = RunSetup {
             input: source_name,
             machine: profile.name.clone(),
+            machine_origin: self.machine.origin().to_string(),
+            machine_overrides: self.machine.overrides().to_vec(),
             nut_model: self.nut_model,
             structure: self.structure,
             elements_per_beam: profile.beams.elements_per_beam,

@@ -49,6 +49,11 @@ pub struct RunSummary {
     pub stepflex_version: &'static str,
     pub input: String,
     pub machine: String,
+    /// Preset name or file the machine came from.
+    pub machine_origin: String,
+    /// Every `--set key=value` applied to it, in order (the resolved profile is `machine.toml`
+    /// in the output directory).
+    pub machine_overrides: Vec<String>,
     /// `stepped` (firmware steps through the actuator model) or `ideal` (nuts follow the plan).
     pub nut_model: NutModel,
     /// `flexible` (the plant) or `rigid` (head = nut).
@@ -95,6 +100,8 @@ pub struct RunSummary {
 pub struct RunSetup {
     pub input: String,
     pub machine: String,
+    pub machine_origin: String,
+    pub machine_overrides: Vec<String>,
     pub nut_model: NutModel,
     pub structure: StructureModel,
     pub elements_per_beam: u32,
@@ -112,6 +119,8 @@ impl RunSummary {
             stepflex_version: env!("CARGO_PKG_VERSION"),
             input: setup.input,
             machine: setup.machine,
+            machine_origin: setup.machine_origin,
+            machine_overrides: setup.machine_overrides,
             nut_model: setup.nut_model,
             structure: setup.structure,
             elements_per_beam: setup.elements_per_beam,

@@ -42,22 +42,45 @@ fn run_and_steps_plan_every_preset_identically() {
         for program in ["rectangle.gcode", "circle-chords.gcode"] {
             let path = example(program);
             let file = path.to_str().unwrap();
-            let run = run_json(&[file, "--machine", preset, "--ideal", "--rigid-structure"]);
             let steps = json_of("steps", &[file, "--machine", preset]);
             let what = format!("{preset} {program}");
+            let machine = Machine::preset(preset).unwrap();
+            if machine.profile().kinematics == stepflex::machine::Kinematics::CoreXy {
+                // The plant is cartesian: `run` refuses a CoreXY machine by name, `steps` plans it.
+                let out = common::stepflex()
+                    .args(["run", file, "--machine", preset, "--ideal"])
+                    .output()
+                    .unwrap();
+                assert_eq!(out.status.code(), Some(2), "{what}");
+                assert!(
+                    String::from_utf8_lossy(&out.stderr).contains("CoreXY"),
+                    "{what}"
+                );
+                assert!(steps["print_time_s"].as_f64().unwrap() > 0.0, "{what}");
+                continue;
+            }
+            let run = run_json(&[file, "--machine", preset, "--ideal", "--rigid-structure"]);
             assert_eq!(run["print_time_s"], steps["print_time_s"], "{what}");
             for axis in ["x", "y", "z", "e"] {
                 assert_eq!(run["steps"][axis], steps["steps"][axis], "{what} {axis}");
             }
-            let machine = Machine::preset(preset).unwrap();
-            let mut sink = firmware_sim::CountingSink::default();
-            let lib = firmware_only(
-                &machine,
-                Input::open(&path).unwrap(),
-                gcode::Options::default(),
-                &mut sink,
-            )
-            .unwrap();
+            // The klipper dialect's firmware needs more stack than a test thread's 2 MiB
+            // (the run's firmware thread has 32 MiB).
+            let lib = std::thread::Builder::new()
+                .stack_size(64 << 20)
+                .spawn(move || {
+                    let mut sink = firmware_sim::CountingSink::default();
+                    firmware_only(
+                        &machine,
+                        Input::open(&path).unwrap(),
+                        gcode::Options::default(),
+                        &mut sink,
+                    )
+                    .unwrap()
+                })
+                .unwrap()
+                .join()
+                .unwrap();
             assert_eq!(
                 Some(lib.stats.print_time_s),
                 steps["print_time_s"].as_f64(),

@@ -99,6 +99,7 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
     }
     let run = run?;
     report_diagnostics(run.summary());
+    report_fit(&args.file, &machine, run.summary());
     let mut stdout = std::io::stdout().lock();
     if args.json {
         stdout.write_all(run.summary_json()?.as_bytes())?;
@@ -132,6 +133,24 @@ fn progress_bar(size: Option<u64>, quiet: bool) -> Option<indicatif::ProgressBar
         }
     });
     Some(bar)
+}
+
+/// One line when the machine looks wrong for the file (its slicer hints against the result).
+fn report_fit(file: &std::path::Path, machine: &Machine, s: &RunSummary) {
+    if file.as_os_str() == "-" {
+        return;
+    }
+    if let Ok(hints) = stepflex::machine::fit::SlicerHints::from_path(file) {
+        if let Some(w) = stepflex::machine::fit::looks_wrong(
+            &hints,
+            machine.name(),
+            s.print_time_s,
+            s.blocks,
+            s.clamped_blocks,
+        ) {
+            eprintln!("stepflex: warning: {w}");
+        }
+    }
 }
 
 /// Lenient-mode errors and warnings are never silent: say how many and show the first ones.

@@ -3,6 +3,7 @@
 
 mod actuator_spec;
 mod annotate;
+pub mod fit;
 mod inherit;
 pub mod klipper_cfg;
 mod overrides;

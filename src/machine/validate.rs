@@ -101,16 +101,22 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
             ));
         }
     }
-    for (name, a) in [("x", &p.actuator.x), ("y", &p.actuator.y)] {
+    // Keys named as the profile writes them: `[actuator]` when both axes agree.
+    for (name, a) in [("x.", &p.actuator.x), ("y.", &p.actuator.y)] {
+        let name = if p.actuator.x == p.actuator.y {
+            ""
+        } else {
+            name
+        };
         within(
-            &format!("actuator.{name}.natural_frequency_hz"),
+            &format!("actuator.{name}natural_frequency_hz"),
             a.natural_frequency_hz,
             0.1,
             20_000.0,
             "Hz",
         )?;
         within(
-            &format!("actuator.{name}.damping_ratio"),
+            &format!("actuator.{name}damping_ratio"),
             a.damping_ratio,
             1e-4,
             10.0,
