@@ -377,12 +377,14 @@ impl<'m> Simulation<'m> {
 
     /// Before simulating: the file's moves against the machine's travel (see
     /// [`crate::machine::fit`]); a file that would stop at a soft limit fails now, naming the
-    /// fixes.
-    fn check_fit(&self, rescan: &Rescan, name: &str) -> Result<(), Error> {
+    /// fixes. Also counts the commands the dialect would act on that are not modelled (an
+    /// input read once only, standard input, is not scanned).
+    fn check_fit(
+        &self,
+        rescan: &Rescan,
+        name: &str,
+    ) -> Result<crate::machine::not_modelled::NotModelled, Error> {
         let profile = self.machine.profile();
-        if profile.firmware.soft_limits != crate::machine::SoftLimits::Error {
-            return Ok(());
-        }
         let extent = match rescan {
             Rescan::Path(path) => {
                 let file =
@@ -402,7 +404,7 @@ impl<'m> Simulation<'m> {
                 source_name: name.to_string(),
                 message,
             }),
-            None => Ok(()),
+            None => Ok(extent.not_modelled),
         }
     }
 
@@ -437,9 +439,10 @@ impl<'m> Simulation<'m> {
             }
         }
         let profile = self.machine.profile();
-        if let Some(rescan) = &input.rescan {
-            self.check_fit(rescan, &input.name)?;
-        }
+        let not_modelled = match &input.rescan {
+            Some(rescan) => self.check_fit(rescan, &input.name)?,
+            None => Default::default(),
+        };
         let (dt_s, dt_reason) = self.time_step_s()?;
         let (actuator_x, actuator_y) = profile.actuator_params();
         let source_name = input.name.clone();
@@ -504,6 +507,7 @@ impl<'m> Simulation<'m> {
             machine: profile.name.clone(),
             machine_origin: self.machine.origin().to_string(),
             machine_overrides: self.machine.overrides().to_vec(),
+            not_modelled: not_modelled.counts,
             nut_model: self.nut_model,
             structure: self.structure,
             elements_per_beam: profile.beams.elements_per_beam,

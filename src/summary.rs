@@ -54,6 +54,9 @@ pub struct RunSummary {
     /// Every `--set key=value` applied to it, in order (the resolved profile is `machine.toml`
     /// in the output directory).
     pub machine_overrides: Vec<String>,
+    /// Commands the firmware would act on that stepflex does not model, by name (see
+    /// `stepflex::machine::not_modelled`).
+    pub not_modelled: std::collections::BTreeMap<String, u64>,
     /// `stepped` (firmware steps through the actuator model) or `ideal` (nuts follow the plan).
     pub nut_model: NutModel,
     /// `flexible` (the plant) or `rigid` (head = nut).
@@ -102,6 +105,7 @@ pub struct RunSetup {
     pub machine: String,
     pub machine_origin: String,
     pub machine_overrides: Vec<String>,
+    pub not_modelled: std::collections::BTreeMap<String, u64>,
     pub nut_model: NutModel,
     pub structure: StructureModel,
     pub elements_per_beam: u32,
@@ -121,6 +125,7 @@ impl RunSummary {
             machine: setup.machine,
             machine_origin: setup.machine_origin,
             machine_overrides: setup.machine_overrides,
+            not_modelled: setup.not_modelled,
             nut_model: setup.nut_model,
             structure: setup.structure,
             elements_per_beam: setup.elements_per_beam,

@@ -161,3 +161,58 @@ fn corpus_hints_and_fit_on_ender3v2() {
     assert_eq!(orca.estimate_s, Some(3600.0 + 32.0 * 60.0 + 43.0));
     assert_eq!(orca.flavor.as_deref(), Some("klipper"));
 }
+
+/// Commands the dialect would act on but stepflex does not model are counted by name, per
+/// dialect: Marlin's M92/M900/M205 jerk on the stepflex firmware, Klipper's extended commands
+/// on the klipper one (which ignores Marlin's M-codes), G29/G10/G11 on both.
+#[test]
+fn not_modelled_commands_are_counted_per_dialect() {
+    let dir = temp_dir("not-modelled");
+    let file = dir.join("nm.gcode");
+    std::fs::write(
+        &file,
+        "G28\nM92 X100\nM900 K0.05\nM205 X8 Y8\nM205 J0.02\nG29\nSET_PRESSURE_ADVANCE ADVANCE=0.04\n\
+         M104 S200\nG1 X10 Y10 F600\nG10\nG11\nM900 K0\n",
+    )
+    .unwrap();
+    let f = file.to_str().unwrap();
+    let counts = |machine: &str| {
+        let v = common::run_json(&[
+            f,
+            "--machine",
+            machine,
+            "--ideal",
+            "--rigid-structure",
+            "-q",
+        ]);
+        let map = v["not_modelled"].as_object().unwrap().clone();
+        map.into_iter()
+            .map(|(k, n)| (k, n.as_u64().unwrap()))
+            .collect::<Vec<_>>()
+    };
+    let s = |v: &[(&str, u64)]| {
+        v.iter()
+            .map(|(k, n)| (k.to_string(), *n))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        counts("modern-cartesian"),
+        s(&[
+            ("G10", 1),
+            ("G11", 1),
+            ("G29", 1),
+            ("M205 X/Y/Z/E (classic jerk)", 1),
+            ("M900", 2),
+            ("M92", 1)
+        ])
+    );
+    assert_eq!(
+        counts("ender3v2-klipper"),
+        s(&[
+            ("G10", 1),
+            ("G11", 1),
+            ("G29", 1),
+            ("SET_PRESSURE_ADVANCE", 1)
+        ])
+    );
+}

@@ -162,6 +162,18 @@ fn report_diagnostics(s: &RunSummary) {
         );
     }
     super::common::report_gcode_diagnostics(&s.gcode);
+    if !s.not_modelled.is_empty() {
+        let total: u64 = s.not_modelled.values().sum();
+        let list: Vec<String> = s
+            .not_modelled
+            .iter()
+            .map(|(name, n)| format!("{name} ×{n}"))
+            .collect();
+        eprintln!(
+            "stepflex: warning: {total} command(s) the firmware would act on are not modelled (not_modelled): {}",
+            list.join(", ")
+        );
+    }
 }
 
 fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
@@ -220,8 +232,11 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
     }
     writeln!(
         out,
-        "  G-code: {} lines, {} errors, {} warnings",
-        s.gcode.lines, s.gcode.errors, s.gcode.warnings
+        "  G-code: {} lines, {} errors, {} warnings, {} not modelled",
+        s.gcode.lines,
+        s.gcode.errors,
+        s.gcode.warnings,
+        s.not_modelled.values().sum::<u64>()
     )?;
     writeln!(
         out,

@@ -38,10 +38,13 @@ pub struct FileExtent {
     /// First target outside the travel: (line, axis index 0..3, value mm).
     pub first_outside: Option<(u32, usize, f64)>,
     pub moves: u64,
+    /// Commands the profile's dialect would act on that stepflex does not model.
+    pub not_modelled: super::not_modelled::NotModelled,
 }
 
-/// Read a whole program and find its machine-coordinate extent against `profile`'s travel.
-/// G-code errors are left to the run (lenient reading skips them there too).
+/// Read a whole program and find its machine-coordinate extent against `profile`'s travel, and
+/// count the commands its dialect would act on that are not modelled. G-code errors are left
+/// to the run (lenient reading skips them there too).
 pub fn file_extent<R: BufRead>(
     reader: R,
     options: gcode::Options,
@@ -56,7 +59,9 @@ pub fn file_extent<R: BufRead>(
         max_mm: [f64::NEG_INFINITY; 3],
         first_outside: None,
         moves: 0,
+        not_modelled: Default::default(),
     };
+    let dialect = profile.firmware.dialect;
     let include = |p: [f64; 3], line: u32, extent: &mut FileExtent| {
         for i in 0..3 {
             extent.min_mm[i] = extent.min_mm[i].min(p[i]);
@@ -70,6 +75,7 @@ pub fn file_extent<R: BufRead>(
     for item in reader {
         let Ok(command) = item else { break };
         let line = command.line;
+        extent.not_modelled.add(&command.kind, line, dialect);
         match &command.kind {
             CommandKind::Move(m) => {
                 extent.moves += 1;
