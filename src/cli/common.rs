@@ -33,7 +33,37 @@ impl MachineArgs {
             };
             set.push(format!("firmware.soft_limits={word}"));
         }
-        Ok(Machine::load_with(&self.name, &set)?)
+        let machine = Machine::load_with(&self.name, &set)?;
+        report_imported(&machine);
+        Ok(machine)
+    }
+}
+
+/// What an imported machine (printer.cfg, M503 report) gave that is read but not simulated,
+/// on standard error.
+fn report_imported(machine: &Machine) {
+    if let Some(k) = machine.printer_cfg() {
+        if k.pressure_advance_s > 0.0 {
+            eprintln!(
+                "stepflex: note: [extruder] pressure_advance {} s read, not simulated",
+                k.pressure_advance_s
+            );
+        }
+        if !k.extra_z_steppers.is_empty() {
+            eprintln!(
+                "stepflex: note: {} further Z motor(s) ({}) move with [stepper_z]",
+                k.extra_z_steppers.len(),
+                k.extra_z_steppers.join(", ")
+            );
+        }
+    }
+    if let Some(r) = machine.m503_report() {
+        if !r.reported.is_empty() {
+            eprintln!(
+                "stepflex: note: M503 settings read, not simulated: {}",
+                r.reported.join(", ")
+            );
+        }
     }
 }
 

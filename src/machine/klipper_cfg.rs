@@ -5,6 +5,7 @@
 //! corner velocity, minimum cruise ratio), `[stepper_x|y|z]` and `[extruder]`
 //! (`rotation_distance`, `microsteps`, `full_steps_per_rotation`, `gear_ratio`,
 //! `position_min/max`, extruder limits, `pressure_advance` read and reported, not simulated),
+//! `[stepper_z1]`… (further Z motors: checked to step as `[stepper_z]`, reported),
 //! `[input_shaper]`, `[gcode_arcs]`. `[gcode_macro G28]` is taken as what the reference
 //! configs make of it (set the position to 0). Every other section is ignored and counted. The
 //! structure, actuators and everything else a printer.cfg does not describe come from the
@@ -43,6 +44,15 @@ pub struct KlipperMachine {
     pub pressure_advance_s: f64,
     /// Sections present but not read (`[heater_bed]`, `[fan]`, macros...).
     pub ignored_sections: Vec<String>,
+    /// `[stepper_z1]`, `[stepper_z2]`...: further Z motors, which move with `[stepper_z]`
+    /// (one Z axis here; their step length must equal stepper_z's).
+    pub extra_z_steppers: Vec<String>,
+}
+
+/// `stepper_z1`, `stepper_z12`: a further Z motor's section.
+fn is_extra_z(name: &str) -> bool {
+    name.strip_prefix("stepper_z")
+        .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
 }
 
 fn err(path: &Path, message: impl Into<String>) -> ProfileError {
@@ -166,11 +176,31 @@ pub fn read_printer_cfg(path: &Path) -> Result<KlipperMachine, ProfileError> {
         .sections()
         .iter()
         .map(|s| s.name().to_string())
-        .filter(|n| !READ_SECTIONS.contains(&n.as_str()))
+        .filter(|n| !READ_SECTIONS.contains(&n.as_str()) && !is_extra_z(n))
         .collect();
+    let mut extra_z_steppers = Vec::new();
+    let z_step_mm = config.steppers[2].step_distance_mm;
+    for name in cfg.sections().iter().map(|s| s.name().to_string()) {
+        if !is_extra_z(&name) {
+            continue;
+        }
+        let (rotation, microsteps, full) = stepper(&name)?;
+        let step_mm = rotation / (microsteps * full);
+        if ((step_mm - z_step_mm) / z_step_mm).abs() > 1e-9 {
+            return Err(err(
+                path,
+                format!(
+                    "[{name}] moves {step_mm} mm per step but [stepper_z] {z_step_mm} mm: \
+                     the Z motors of one axis must step alike"
+                ),
+            ));
+        }
+        extra_z_steppers.push(name);
+    }
     Ok(KlipperMachine {
         config,
         pressure_advance_s: f_or("extruder", "pressure_advance", 0.0)?,
         ignored_sections,
+        extra_z_steppers,
     })
 }

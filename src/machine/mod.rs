@@ -6,6 +6,7 @@ mod annotate;
 pub mod fit;
 mod inherit;
 pub mod klipper_cfg;
+pub mod m503;
 pub mod not_modelled;
 mod overrides;
 mod presets;

@@ -27,6 +27,8 @@ pub struct Machine {
     overrides: Vec<String>,
     /// The Klipper settings of a machine read from a `printer.cfg`.
     klipper: Option<KlipperMachine>,
+    /// What a Marlin M503 report gave beyond the profile.
+    m503: Option<super::m503::M503Report>,
 }
 
 impl Machine {
@@ -41,17 +43,27 @@ impl Machine {
         Machine::load(name)
     }
 
-    /// A built-in preset by name, a TOML profile file, or a Klipper `printer.cfg` (any path
-    /// ending in `.cfg`).
+    /// A built-in preset by name, a TOML profile file, a Klipper `printer.cfg` (any path
+    /// ending in `.cfg`), or a Marlin `M503` report (a path ending in `.m503`, or any other
+    /// non-`.toml` file whose `echo:` lines hold an `M92`).
     pub fn load(name_or_path: &str) -> Result<Machine, ProfileError> {
         if name_or_path.ends_with(".cfg") {
             return Machine::from_printer_cfg(Path::new(name_or_path));
+        }
+        let path = Path::new(name_or_path);
+        if name_or_path.ends_with(".m503")
+            || (!name_or_path.ends_with(".toml")
+                && path.is_file()
+                && std::fs::read_to_string(path).is_ok_and(|t| super::m503::looks_like_m503(&t)))
+        {
+            return Machine::from_m503(path);
         }
         Ok(Machine {
             profile: load(name_or_path, &[])?,
             origin: name_or_path.to_string(),
             overrides: Vec::new(),
             klipper: None,
+            m503: None,
         })
     }
 
@@ -115,7 +127,26 @@ impl Machine {
             origin: path.display().to_string(),
             overrides: Vec::new(),
             klipper: Some(klipper),
+            m503: None,
         })
+    }
+
+    /// A Marlin printer from its `M503` report (see [`super::m503`]), on the
+    /// [`super::m503::M503_BASE`] profile.
+    pub fn from_m503(path: &Path) -> Result<Machine, ProfileError> {
+        let (profile, report) = super::m503::read_m503(path)?;
+        Ok(Machine {
+            profile,
+            origin: path.display().to_string(),
+            overrides: Vec::new(),
+            klipper: None,
+            m503: Some(report),
+        })
+    }
+
+    /// What an M503 report gave beyond the profile (settings read but not simulated).
+    pub fn m503_report(&self) -> Option<&super::m503::M503Report> {
+        self.m503.as_ref()
     }
 
     /// The firmware to simulate: its dialect and that dialect's settings.
@@ -157,6 +188,7 @@ impl Machine {
             origin: origin.to_string(),
             overrides: Vec::new(),
             klipper: None,
+            m503: None,
         })
     }
 
