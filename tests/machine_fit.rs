@@ -216,3 +216,23 @@ fn not_modelled_commands_are_counted_per_dialect() {
         ])
     );
 }
+
+/// The fix the message names works on the klipper dialect too (Klipper itself always refuses
+/// a move out of range; `soft_limits = "off"` lifts the range).
+#[test]
+fn soft_limits_off_is_honoured_by_the_klipper_dialect() {
+    let dir = temp_dir("klipper-off");
+    let file = dir.join("centred.gcode");
+    std::fs::write(&file, CENTRED).unwrap();
+    let f = file.to_str().unwrap();
+    let refused = stepflex()
+        .args(["steps", f, "--machine", "ender3v2-klipper"])
+        .output()
+        .unwrap();
+    assert_eq!(refused.status.code(), Some(2));
+    let v = common::json_of(
+        "steps",
+        &[f, "--machine", "ender3v2-klipper", "--soft-limits", "off"],
+    );
+    assert!(v["print_time_s"].as_f64().unwrap() > 0.0);
+}

@@ -154,7 +154,16 @@ impl Machine {
         match self.profile.firmware.dialect {
             Dialect::Stepflex => DialectConfig::Stepflex(self.profile.firmware_config()),
             Dialect::Klipper => DialectConfig::Klipper(match &self.klipper {
-                Some(k) => k.config,
+                Some(k) => {
+                    let mut config = k.config;
+                    if self.profile.firmware.soft_limits == super::SoftLimits::Off {
+                        for s in &mut config.steppers {
+                            s.position_min_mm = f64::NEG_INFINITY;
+                            s.position_max_mm = f64::INFINITY;
+                        }
+                    }
+                    config
+                }
                 None => klipper_from_profile(&self.profile),
             }),
         }
@@ -255,10 +264,20 @@ pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
         (p.firmware.junction_deviation_mm * accel / (std::f64::consts::SQRT_2 - 1.0)).sqrt();
     k.max_z_velocity_mm_s = p.axes.z.max_velocity_mm_s;
     k.max_z_accel_mm_s2 = p.axes.z.max_accel_mm_s2;
+    // Klipper always refuses a move out of range; `soft_limits = "off"` lifts the range.
+    let unlimited = p.firmware.soft_limits == super::SoftLimits::Off;
     for (stepper, axis) in k.steppers.iter_mut().zip([&p.axes.x, &p.axes.y, &p.axes.z]) {
         stepper.step_distance_mm = axis.step_mm;
-        stepper.position_min_mm = axis.min_mm;
-        stepper.position_max_mm = axis.max_mm;
+        stepper.position_min_mm = if unlimited {
+            f64::NEG_INFINITY
+        } else {
+            axis.min_mm
+        };
+        stepper.position_max_mm = if unlimited {
+            f64::INFINITY
+        } else {
+            axis.max_mm
+        };
     }
     k.extruder.step_distance_mm = p.axes.e.step_mm;
     k.mcu_clock_hz = u32::try_from(p.firmware.timer_hz).unwrap_or(u32::MAX);
