@@ -236,3 +236,20 @@ fn soft_limits_off_is_honoured_by_the_klipper_dialect() {
     );
     assert!(v["print_time_s"].as_f64().unwrap() > 0.0);
 }
+
+/// The planned time of a corpus file on the preset of the printer it was sliced for is within
+/// 15 % of the slicer's own estimate (PrusaSlicer 2.7.4, Ender-3 V2, Marlin 2: 31m 3s).
+#[test]
+fn corpus_prusaslicer_planned_time_on_its_preset_is_near_the_estimate() {
+    let Some(dir) = corpus_dir() else { return };
+    let file = dir.join("prusaslicer-2.7.4-screw-arcfit.gcode");
+    let hints = fit::SlicerHints::from_path(&file).unwrap();
+    let preset = hints.matching_preset().unwrap();
+    let v = common::json_of("steps", &[file.to_str().unwrap(), "--machine", preset]);
+    let planned = v["print_time_s"].as_f64().unwrap();
+    let estimate = hints.estimate_s.unwrap();
+    assert!(
+        (planned / estimate - 1.0).abs() < 0.15,
+        "{preset}: planned {planned} s vs estimate {estimate} s"
+    );
+}

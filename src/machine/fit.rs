@@ -335,6 +335,8 @@ impl SlicerHints {
             })
         } else if model.contains("MK3S") {
             Some("prusa-mk3s")
+        } else if model.contains("K1MAX") {
+            Some("creality-k1max")
         } else if model.contains("VORON") {
             Some("voron24")
         } else {
@@ -473,6 +475,7 @@ mod tests {
         assert_eq!(cura.flavor.as_deref(), Some("marlin"));
         assert_eq!(cura.estimate_s, Some(2848.0));
         assert_eq!(cura.printer_model.as_deref(), Some("Creality K1 Max"));
+        assert_eq!(cura.matching_preset(), Some("creality-k1max"));
         let bambu = SlicerHints::from_text(
             "; model printing time: 4m 48s; total estimated time: 11m 36s\n",
         );

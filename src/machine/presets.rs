@@ -29,6 +29,10 @@ const PRESETS: &[(&str, &str)] = &[
     ),
     ("prusa-mk3s", include_str!("presets/prusa-mk3s.toml")),
     ("voron24", include_str!("presets/voron24.toml")),
+    (
+        "creality-k1max",
+        include_str!("presets/creality-k1max.toml"),
+    ),
 ];
 
 /// Names of the built-in presets, default first.
