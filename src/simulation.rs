@@ -429,15 +429,12 @@ impl<'m> Simulation<'m> {
         progress: &mut dyn FnMut(u64),
     ) -> Result<Run, Error> {
         self.check()?;
-        if let firmware_sim::DialectConfig::Klipper(k) = self.machine.dialect_config() {
-            if k.kinematics == firmware_sim::klipper::KlipperKinematics::CoreXy {
-                return Err(Error::invalid(
-                    "machine",
-                    "the plant models cartesian axes; a CoreXY machine's steps are planned \
-                     (`stepflex steps` works) but its structure is not modelled yet",
-                ));
-            }
-        }
+        // CoreXY: the plant maps motors A/B back to the carriage (see `PlantStageConfig`).
+        let corexy = matches!(
+            self.machine.dialect_config(),
+            firmware_sim::DialectConfig::Klipper(k)
+                if k.kinematics == firmware_sim::klipper::KlipperKinematics::CoreXy
+        );
         let profile = self.machine.profile();
         let not_modelled = match &input.rescan {
             Some(rescan) => self.check_fit(rescan, &input.name)?,
@@ -467,6 +464,7 @@ impl<'m> Simulation<'m> {
                 origin_y_mm: profile.frame.origin_y_mm,
                 start_x_mm: 0.0,
                 start_y_mm: 0.0,
+                corexy,
             },
             mechanism: (self.structure == StructureModel::Flexible)
                 .then(|| profile.mechanism_spec()),

@@ -45,20 +45,6 @@ fn run_and_steps_plan_every_preset_identically() {
             let steps = json_of("steps", &[file, "--machine", preset]);
             let what = format!("{preset} {program}");
             let machine = Machine::preset(preset).unwrap();
-            if machine.profile().kinematics == stepflex::machine::Kinematics::CoreXy {
-                // The plant is cartesian: `run` refuses a CoreXY machine by name, `steps` plans it.
-                let out = common::stepflex()
-                    .args(["run", file, "--machine", preset, "--ideal"])
-                    .output()
-                    .unwrap();
-                assert_eq!(out.status.code(), Some(2), "{what}");
-                assert!(
-                    String::from_utf8_lossy(&out.stderr).contains("CoreXY"),
-                    "{what}"
-                );
-                assert!(steps["print_time_s"].as_f64().unwrap() > 0.0, "{what}");
-                continue;
-            }
             let run = run_json(&[file, "--machine", preset, "--ideal", "--rigid-structure"]);
             assert_eq!(run["print_time_s"], steps["print_time_s"], "{what}");
             for axis in ["x", "y", "z", "e"] {

@@ -250,3 +250,31 @@ fn machine_list_shows_real_printers_with_sources() {
         assert!(body.len() >= 2 && entry.contains(source), "{name}: {entry}");
     }
 }
+
+/// A CoreXY machine runs through the plant: motors A = x + y and B = x − y each drive an
+/// actuator and the carriage is x = (a + b)/2, y = (a − b)/2. Each motor is within half a step
+/// of its plan, so the stepped carriage is within (½ + ½)/2 = ½ step per axis, √2/2 step in
+/// the plane; unmapped motor positions would be off by the other axis's whole travel.
+#[test]
+fn corexy_runs_with_motors_mapped_back_to_the_carriage() {
+    let rect = example("rectangle.gcode");
+    let v = common::run_json(&[
+        rect.to_str().unwrap(),
+        "--machine",
+        "voron24",
+        "--rigid-structure",
+        "-q",
+    ]);
+    let step_mm = 40.0 / (200.0 * 32.0);
+    let q = v["comparison"]["budget_mm"]["quantisation"]["max"]
+        .as_f64()
+        .or_else(|| v["budget_mm"]["quantisation"]["max"].as_f64())
+        .unwrap_or_else(|| panic!("no quantisation budget in {v}"));
+    assert!(
+        q <= step_mm * std::f64::consts::FRAC_1_SQRT_2 + 1e-9,
+        "{q} mm vs step {step_mm}"
+    );
+    assert_eq!(v["contact_clamped_samples"], 0);
+    let steps = common::json_of("steps", &[rect.to_str().unwrap(), "--machine", "voron24"]);
+    assert_eq!(v["steps"], steps["steps"]);
+}

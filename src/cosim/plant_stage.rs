@@ -51,6 +51,28 @@ pub struct PlantStageConfig {
     /// Machine position at t = 0, mm (X, Y).
     pub start_x_mm: f64,
     pub start_y_mm: f64,
+    /// CoreXY: the X and Y step streams are motors A and B (Klipper's stepper_x and
+    /// stepper_y, a = x + y, b = x − y); each drives its own actuator and the carriage is
+    /// x = (a + b)/2, y = (a − b)/2 (positions, velocities and accelerations alike).
+    pub corexy: bool,
+}
+
+/// Carriage coordinates of motor coordinates (CoreXY), or the same pair (cartesian).
+fn carriage(corexy: bool, a: f64, b: f64) -> (f64, f64) {
+    if corexy {
+        ((a + b) / 2.0, (a - b) / 2.0)
+    } else {
+        (a, b)
+    }
+}
+
+/// Motor coordinates of carriage coordinates (CoreXY), or the same pair (cartesian).
+fn motors(corexy: bool, x: f64, y: f64) -> (f64, f64) {
+    if corexy {
+        (x + y, x - y)
+    } else {
+        (x, y)
+    }
 }
 
 /// Where the plant stage hands its results.
@@ -93,8 +115,9 @@ impl<S: Structure> std::fmt::Debug for PlantStage<S> {
 
 impl<S: Structure> PlantStage<S> {
     pub fn new(cfg: PlantStageConfig, structure: S, pacer: Pacer) -> Self {
-        let nut_x = StepperActuator::new(cfg.actuator_x, cfg.start_x_mm * 1e-3, 0.0);
-        let nut_y = StepperActuator::new(cfg.actuator_y, cfg.start_y_mm * 1e-3, 0.0);
+        let (a_mm, b_mm) = motors(cfg.corexy, cfg.start_x_mm, cfg.start_y_mm);
+        let nut_x = StepperActuator::new(cfg.actuator_x, a_mm * 1e-3, 0.0);
+        let nut_y = StepperActuator::new(cfg.actuator_y, b_mm * 1e-3, 0.0);
         let planned = PlannedTrajectory::new(cfg.start_x_mm, cfg.start_y_mm);
         Self {
             cfg,
@@ -179,8 +202,9 @@ impl<S: Structure> PlantStage<S> {
     /// jumps are counted.
     fn resync_after_home(&mut self, block: &firmware_sim::PlannedBlock) {
         let t_s = block.start_s.max(self.t_last_step_s);
-        for (axis, nut) in [(0, &mut self.nut_x), (1, &mut self.nut_y)] {
-            let start_m = block.start_mm[axis] * 1e-3;
+        let (a_mm, b_mm) = motors(self.cfg.corexy, block.start_mm[0], block.start_mm[1]);
+        for (start_mm, nut) in [(a_mm, &mut self.nut_x), (b_mm, &mut self.nut_y)] {
+            let start_m = start_mm * 1e-3;
             if (start_m - nut.commanded_m()).abs() > 0.5 * nut.params().step_length_m + 1e-9 {
                 *nut = StepperActuator::new(*nut.params(), start_m, t_s);
                 self.homing_jumps += 1;
@@ -230,7 +254,25 @@ impl<S: Structure> PlantStage<S> {
             self.depositing = running && b.deposits();
         }
         let (nx, ny) = match self.cfg.nut_model {
-            NutModel::Stepped => (self.nut_x.state_at(t_s), self.nut_y.state_at(t_s)),
+            NutModel::Stepped => {
+                let (a, b) = (self.nut_x.state_at(t_s), self.nut_y.state_at(t_s));
+                let c = self.cfg.corexy;
+                let (px, py) = carriage(c, a.position_m, b.position_m);
+                let (vx, vy) = carriage(c, a.velocity_m_s, b.velocity_m_s);
+                let (ax, ay) = carriage(c, a.acceleration_m_s2, b.acceleration_m_s2);
+                (
+                    NutState {
+                        position_m: px,
+                        velocity_m_s: vx,
+                        acceleration_m_s2: ax,
+                    },
+                    NutState {
+                        position_m: py,
+                        velocity_m_s: vy,
+                        acceleration_m_s2: ay,
+                    },
+                )
+            }
             NutModel::Ideal => (
                 NutState {
                     position_m: plan.x_mm * 1e-3,
@@ -267,7 +309,8 @@ impl<S: Structure> PlantStage<S> {
             &in_frame(&ny, self.cfg.origin_y_mm, ay),
         )?;
         let (stepped_x, stepped_y) = match self.cfg.nut_model {
-            NutModel::Stepped => (
+            NutModel::Stepped => carriage(
+                self.cfg.corexy,
                 self.nut_x.commanded_m() * 1e3,
                 self.nut_y.commanded_m() * 1e3,
             ),
