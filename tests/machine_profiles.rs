@@ -278,3 +278,20 @@ fn corexy_runs_with_motors_mapped_back_to_the_carriage() {
     let steps = common::json_of("steps", &[rect.to_str().unwrap(), "--machine", "voron24"]);
     assert_eq!(v["steps"], steps["steps"]);
 }
+
+/// `--set` may restate an axis's step length another way than the profile wrote it.
+#[test]
+fn set_restates_the_step_length_another_way() {
+    let p = machine::load("ender3v2-klipper", &["axes.x.step_mm=0.01".into()]).unwrap();
+    assert_eq!(p.axes.x.step_mm, 0.01);
+    assert_eq!(p.axes.x.steps, StepDefinition::StepMm);
+    let p = machine::load("ender3v2-marlin", &["axes.y.steps_per_mm=100".into()]).unwrap();
+    assert_eq!(p.axes.y.step_mm, 0.01);
+    let err = machine::load(
+        "ender3v2-marlin",
+        &["axes.x.rotation_distance_mm=40".into()],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("microsteps"), "{err}");
+}

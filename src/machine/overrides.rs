@@ -27,6 +27,7 @@ pub fn apply_overrides(
             Some(near) => format!("did you mean '{near}'? "),
             None => String::new(),
         };
+        restate_step_length(&mut tree, key);
         let slot = lookup_mut(&mut tree, key).ok_or_else(|| {
             fail(format!(
                 "unknown key '{key}' ({hint}see `stepflex machine show` for the keys)"
@@ -46,6 +47,45 @@ pub fn apply_overrides(
             assignment: assignments.join(" "),
             message: e.to_string(),
         })
+}
+
+/// An axis's step length may be restated another way (`--set axes.x.step_mm=0.01` on an axis
+/// given by `rotation_distance_mm`): the other way's keys make room for it.
+fn restate_step_length(tree: &mut toml::Value, key: &str) {
+    const WAYS: [&[&str]; 3] = [
+        &["step_mm"],
+        &["steps_per_mm"],
+        &[
+            "rotation_distance_mm",
+            "microsteps",
+            "full_steps_per_rotation",
+            "gear_ratio",
+        ],
+    ];
+    let parts: Vec<&str> = key.split('.').collect();
+    let [section, axis, field] = parts[..] else {
+        return;
+    };
+    if section != "axes" || !WAYS.iter().any(|w| w[0] == field) {
+        return;
+    }
+    let Some(table) = tree
+        .get_mut(section)
+        .and_then(|t| t.get_mut(axis))
+        .and_then(toml::Value::as_table_mut)
+    else {
+        return;
+    };
+    if table.contains_key(field) {
+        return;
+    }
+    table.retain(|k, _| {
+        let k: &str = k;
+        !WAYS.iter().any(|w| w.contains(&k))
+    });
+    // A placeholder the assignment replaces; a drive restated with `rotation_distance_mm`
+    // alone then fails, naming `microsteps`.
+    table.insert(field.to_string(), toml::Value::Float(0.0));
 }
 
 fn parse_value(raw: &str) -> toml::Value {
