@@ -1,4 +1,5 @@
-//! `--set key=value` overrides on a profile: dotted TOML keys that must already exist.
+//! `--set key=value` overrides on a profile: dotted TOML keys that must already exist (an axis's
+//! step length may also be restated another way: `axes.x.step_mm` on a `steps_per_mm` axis).
 
 use super::{MachineProfile, ProfileError};
 
