@@ -329,15 +329,15 @@ struct TimeOrdered<'s, S> {
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy)]
 enum Mark {
-    Block(firmware_sim::PlannedBlock),
+    Block(firmware_sim::PlannedBlock, u64),
     Dwell(firmware_sim::DwellEvent, u64),
 }
 
 impl Mark {
+    /// The first tick at or after the mark's start instant: steps before it go first.
     fn tick(&self) -> u64 {
         match self {
-            Mark::Block(b) => b.start_tick.0,
-            Mark::Dwell(_, tick) => *tick,
+            Mark::Block(_, tick) | Mark::Dwell(_, tick) => *tick,
         }
     }
 }
@@ -351,7 +351,7 @@ impl<S: EventSink> TimeOrdered<'_, S> {
         }
         while self.pending.front().is_some_and(|m| m.tick() <= tick) {
             match self.pending.pop_front() {
-                Some(Mark::Block(b)) => self.inner.block(&b),
+                Some(Mark::Block(b, _)) => self.inner.block(&b),
                 Some(Mark::Dwell(d, _)) => self.inner.dwell(&d),
                 None => {}
             }
@@ -393,8 +393,11 @@ impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
         if self.pass_through {
             self.inner.block(block);
         } else {
-            self.next_tick = self.next_tick.min(block.start_tick.0);
-            self.pending.push_back(Mark::Block(*block));
+            // Not the rounded `start_tick`: a step rounded down to it may still lie before the
+            // block's exact start, and must reach the sink first.
+            let tick = self.mark_tick(block.start_s);
+            self.next_tick = self.next_tick.min(tick);
+            self.pending.push_back(Mark::Block(*block, tick));
         }
     }
     fn needs_time_order(&self) -> bool {
@@ -405,19 +408,24 @@ impl<S: EventSink> EventSink for TimeOrdered<'_, S> {
             self.inner.dwell(dwell);
             return;
         }
-        // A dwell's start on the step ticks' grid, never before a mark held before it.
-        let tick = self
-            .pending
-            .back()
-            .map_or(0, Mark::tick)
-            .max(ticks_of(dwell.start_s, self.hz));
+        let tick = self.mark_tick(dwell.start_s);
         self.next_tick = self.next_tick.min(tick);
         self.pending.push_back(Mark::Dwell(*dwell, tick));
     }
 }
 
-fn ticks_of(t_s: f64, hz: f64) -> u64 {
-    let t = (t_s * hz).floor();
+impl<S> TimeOrdered<'_, S> {
+    /// The first tick at or after `t_s` (every step before it lies before `t_s`), never before
+    /// a mark held before.
+    fn mark_tick(&self, t_s: f64) -> u64 {
+        let previous = self.pending.back().map_or(0, Mark::tick);
+        previous.max(first_tick_at_or_after(t_s, self.hz))
+    }
+}
+
+/// The first tick whose instant is at or after `t_s`.
+pub(crate) fn first_tick_at_or_after(t_s: f64, hz: f64) -> u64 {
+    let t = (t_s * hz).ceil();
     if t > 0.0 {
         t as u64
     } else {

@@ -90,6 +90,15 @@ pub struct Input {
     reader: Box<dyn BufRead + Send>,
     name: String,
     size_bytes: Option<u64>,
+    /// Where the program can be read a second time (for the pre-run fit check).
+    rescan: Option<Rescan>,
+}
+
+/// A second way to read an input: its file, or its bytes.
+#[derive(Debug, Clone)]
+enum Rescan {
+    Path(PathBuf),
+    Bytes(Arc<[u8]>),
 }
 
 impl std::fmt::Debug for Input {
@@ -109,6 +118,7 @@ impl Input {
                 reader: Box::new(BufReader::with_capacity(1 << 16, std::io::stdin())),
                 name: "<stdin>".into(),
                 size_bytes: None,
+                rescan: None,
             });
         }
         let input_error = |source| Error::Input {
@@ -128,6 +138,7 @@ impl Input {
             reader: Box::new(BufReader::with_capacity(1 << 16, file)),
             name: path.display().to_string(),
             size_bytes: Some(meta.len()),
+            rescan: Some(Rescan::Path(path.to_path_buf())),
         })
     }
 
@@ -137,6 +148,7 @@ impl Input {
             reader: Box::new(reader),
             name: name.into(),
             size_bytes: None,
+            rescan: None,
         }
     }
 
@@ -145,9 +157,10 @@ impl Input {
         let bytes: Arc<[u8]> = bytes.into();
         let size = bytes.len() as u64;
         Input {
-            reader: Box::new(std::io::Cursor::new(SharedBytes(bytes))),
+            reader: Box::new(std::io::Cursor::new(SharedBytes(bytes.clone()))),
             name: name.into(),
             size_bytes: Some(size),
+            rescan: Some(Rescan::Bytes(bytes)),
         }
     }
 
@@ -347,8 +360,27 @@ impl<'m> Simulation<'m> {
         };
         let run = self.run_with(input, Some((trace, path)), &mut |_| {}, progress)?;
         run.write_report_files(out.path())?;
+        self.write_machine_toml(out.path())?;
         let dir = out.commit()?;
         Ok((run, dir))
+    }
+
+    /// `machine.toml`: the profile as simulated (base merged, overrides applied), which
+    /// `--machine` reads back to the same machine.
+    fn write_machine_toml(&self, dir: &Path) -> Result<(), Error> {
+        let mut text = format!(
+            "# The machine of this run: {} with {} override(s){}\n",
+            self.machine.origin(),
+            self.machine.overrides().len(),
+            if self.machine.overrides().is_empty() {
+                String::new()
+            } else {
+                format!(": --set {}", self.machine.overrides().join(" --set "))
+            }
+        );
+        text.push_str(&self.machine.profile().to_commented_toml());
+        let path = dir.join("machine.toml");
+        std::fs::write(&path, text).map_err(|e| Error::io("cannot write", &path, e))
     }
 
     fn check(&self) -> Result<(), Error> {
@@ -403,13 +435,47 @@ impl<'m> Simulation<'m> {
         Ok(())
     }
 
+    /// Before simulating: the file's moves against the machine's travel (see
+    /// [`crate::machine::fit`]); a file that would stop at a soft limit fails now, naming the
+    /// fixes. Also counts the commands the dialect would act on that are not modelled (an
+    /// input read once only, standard input, is not scanned).
+    fn check_fit(
+        &self,
+        rescan: &Rescan,
+        name: &str,
+    ) -> Result<crate::machine::not_modelled::NotModelled, Error> {
+        let profile = self.machine.profile();
+        let extent = match rescan {
+            Rescan::Path(path) => {
+                let file =
+                    std::fs::File::open(path).map_err(|e| Error::io("cannot open", path, e))?;
+                crate::machine::fit::file_extent(
+                    BufReader::with_capacity(1 << 16, file),
+                    self.gcode,
+                    profile,
+                )
+            }
+            Rescan::Bytes(bytes) => {
+                crate::machine::fit::file_extent(&bytes[..], self.gcode, profile)
+            }
+        };
+        match crate::machine::fit::misfit_message(&extent, profile) {
+            Some(message) => Err(Error::DoesNotFit {
+                source_name: name.to_string(),
+                message,
+            }),
+            None => Ok(extent.not_modelled),
+        }
+    }
+
     /// The plant time step and why it was chosen.
     pub fn time_step_s(&self) -> Result<(f64, String), Error> {
         if let Some(dt) = self.dt_s {
             return Ok((dt, "set by --dt".to_string()));
         }
         let profile = self.machine.profile();
-        let (dt, why) = cosim::choose_dt_s(self.nut_model, profile.actuator.natural_frequency_hz);
+        let (dt, why) =
+            cosim::choose_dt_s(self.nut_model, profile.actuator.max_natural_frequency_hz());
         Ok((dt, why.to_string()))
     }
 
@@ -423,15 +489,6 @@ impl<'m> Simulation<'m> {
         progress: &mut dyn FnMut(u64),
     ) -> Result<Run, Error> {
         self.check()?;
-        if let firmware_sim::DialectConfig::Klipper(k) = self.machine.dialect_config() {
-            if k.kinematics == firmware_sim::klipper::KlipperKinematics::CoreXy {
-                return Err(Error::invalid(
-                    "machine",
-                    "the plant models cartesian axes; a CoreXY machine's steps are planned \
-                     (`stepflex steps` works) but its structure is not modelled yet",
-                ));
-            }
-        }
         if self.serial.is_some()
             && !matches!(
                 self.machine.dialect_config(),
@@ -444,7 +501,17 @@ impl<'m> Simulation<'m> {
                  `--machine printer.cfg` (or a profile with firmware.dialect = \"klipper\")",
             ));
         }
+        // CoreXY: the plant maps motors A/B back to the carriage (see `PlantStageConfig`).
+        let corexy = matches!(
+            self.machine.dialect_config(),
+            firmware_sim::DialectConfig::Klipper(k)
+                if k.kinematics == firmware_sim::klipper::KlipperKinematics::CoreXy
+        );
         let profile = self.machine.profile();
+        let not_modelled = match &input.rescan {
+            Some(rescan) => self.check_fit(rescan, &input.name)?,
+            None => Default::default(),
+        };
         let (dt_s, dt_reason) = self.time_step_s()?;
         let (actuator_x, actuator_y) = profile.actuator_params();
         let source_name = input.name.clone();
@@ -470,6 +537,7 @@ impl<'m> Simulation<'m> {
                 origin_y_mm: profile.frame.origin_y_mm,
                 start_x_mm: 0.0,
                 start_y_mm: 0.0,
+                corexy,
             },
             mechanism: (self.structure == StructureModel::Flexible)
                 .then(|| profile.mechanism_spec()),
@@ -508,6 +576,9 @@ impl<'m> Simulation<'m> {
         let setup = RunSetup {
             input: source_name,
             machine: profile.name.clone(),
+            machine_origin: self.machine.origin().to_string(),
+            machine_overrides: self.machine.overrides().to_vec(),
+            not_modelled: not_modelled.counts,
             nut_model: self.nut_model,
             structure: self.structure,
             elements_per_beam: profile.beams.elements_per_beam,

@@ -145,6 +145,7 @@ pub fn run(args: RunArgs, signals: &Signals) -> anyhow::Result<ExitCode> {
     }
     let run = run?;
     report_diagnostics(run.summary());
+    report_fit(&args.file, &machine, run.summary());
     let mut stdout = std::io::stdout().lock();
     if args.json {
         stdout.write_all(run.summary_json()?.as_bytes())?;
@@ -180,6 +181,24 @@ fn progress_bar(size: Option<u64>, quiet: bool) -> Option<indicatif::ProgressBar
     Some(bar)
 }
 
+/// One line when the machine looks wrong for the file (its slicer hints against the result).
+fn report_fit(file: &std::path::Path, machine: &Machine, s: &RunSummary) {
+    if file.as_os_str() == "-" {
+        return;
+    }
+    if let Ok(hints) = stepflex::machine::fit::SlicerHints::from_path(file) {
+        if let Some(w) = stepflex::machine::fit::looks_wrong(
+            &hints,
+            machine.name(),
+            s.print_time_s,
+            s.blocks,
+            s.clamped_blocks,
+        ) {
+            eprintln!("stepflex: warning: {w}");
+        }
+    }
+}
+
 /// Lenient-mode errors and warnings are never silent: say how many and show the first ones.
 fn report_diagnostics(s: &RunSummary) {
     if s.contact_clamped_samples > 0 {
@@ -189,6 +208,18 @@ fn report_diagnostics(s: &RunSummary) {
         );
     }
     super::common::report_gcode_diagnostics(&s.gcode);
+    if !s.not_modelled.is_empty() {
+        let total: u64 = s.not_modelled.values().sum();
+        let list: Vec<String> = s
+            .not_modelled
+            .iter()
+            .map(|(name, n)| format!("{name} ×{n}"))
+            .collect();
+        eprintln!(
+            "stepflex: warning: {total} command(s) the firmware would act on are not modelled (not_modelled): {}",
+            list.join(", ")
+        );
+    }
 }
 
 /// Errors below this, µm, are shown as "< resolution" (the quantile histograms start at
@@ -342,8 +373,11 @@ fn print_summary(out: &mut dyn Write, s: &RunSummary) -> std::io::Result<()> {
     }
     writeln!(
         out,
-        "  G-code: {} lines, {} errors, {} warnings",
-        s.gcode.lines, s.gcode.errors, s.gcode.warnings
+        "  G-code: {} lines, {} errors, {} warnings, {} not modelled",
+        s.gcode.lines,
+        s.gcode.errors,
+        s.gcode.warnings,
+        s.not_modelled.values().sum::<u64>()
     )?;
     writeln!(
         out,

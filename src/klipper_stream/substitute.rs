@@ -21,6 +21,8 @@ use firmware_sim::{Axis, Direction, DwellEvent, EventSink, PlannedBlock, StepEve
 use klipper_mcu::{DecodeError, TimeOrderedSteps};
 use serde::Serialize;
 
+use crate::firmware_run::first_tick_at_or_after;
+
 /// One stepper's steps under the dialect and under Klipper.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepperAgreement {
@@ -264,13 +266,13 @@ impl<R: BufRead, S: EventSink> EventSink for SerialSteps<'_, '_, R, S> {
         }));
     }
     fn block(&mut self, block: &PlannedBlock) {
-        self.advance_to(block.start_tick.0);
+        // Every step before the block's exact start goes first (not its rounded tick).
+        self.advance_to(first_tick_at_or_after(block.start_s, self.timer_hz));
         self.line = block.line;
         self.inner.block(block);
     }
     fn dwell(&mut self, dwell: &DwellEvent) {
-        let tick = (dwell.start_s * self.timer_hz).floor().max(0.0) as u64;
-        self.advance_to(tick);
+        self.advance_to(first_tick_at_or_after(dwell.start_s, self.timer_hz));
         self.line = dwell.line;
         self.inner.dwell(dwell);
     }

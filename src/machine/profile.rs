@@ -9,6 +9,12 @@ pub struct MachineProfile {
     pub name: String,
     #[serde(default)]
     pub description: String,
+    /// Where the numbers come from (firmware configuration, manufacturer documentation).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub source: String,
+    /// How the motors move the head: `cartesian` (the default), `corexy` or `bedslinger`.
+    #[serde(default)]
+    pub kinematics: Kinematics,
     pub axes: Axes,
     pub firmware: Firmware,
     pub actuator: Actuator,
@@ -28,12 +34,41 @@ pub struct Axes {
     pub e: Axis,
 }
 
-/// One axis of the firmware's Cartesian kinematics.
+/// The machine's kinematics: which motors move the head along X and Y.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Kinematics {
+    /// One motor per axis, the head moves in X and Y on a gantry.
+    #[default]
+    Cartesian,
+    /// Two belts, motors A and B: X = (A + B)/2, Y = (A − B)/2 (Klipper's `corexy`).
+    CoreXy,
+    /// Cartesian, with Y moving the bed (Ender-3, Prusa MK3S): the firmware plans it as
+    /// `cartesian`; the plant models the head relative to the bed, which is the same motion.
+    Bedslinger,
+}
+
+impl Kinematics {
+    /// The name used in profiles.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kinematics::Cartesian => "cartesian",
+            Kinematics::CoreXy => "corexy",
+            Kinematics::Bedslinger => "bedslinger",
+        }
+    }
+}
+
+/// One axis of the firmware's kinematics. In a profile the step length is given one of three
+/// ways (see [`StepDefinition`]): `step_mm`, `steps_per_mm`, or `rotation_distance_mm` +
+/// `microsteps` (+ `full_steps_per_rotation`, `gear_ratio`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "super::steps::AxisSpec", into = "super::steps::AxisSpec")]
 pub struct Axis {
-    /// Travel per (micro)step, mm.
+    /// Travel per (micro)step, mm (computed from [`Axis::steps`] when that is not `StepMm`).
     pub step_mm: f64,
+    /// How the profile stated the step length.
+    pub steps: StepDefinition,
     pub max_velocity_mm_s: f64,
     /// The driver's/motor's step-rate limit, steps/s.
     pub max_step_rate_hz: f64,
@@ -142,36 +177,33 @@ fn unset_f64() -> f64 {
     f64::NAN
 }
 
-/// What each `[firmware]` key does, for `stepflex machine show`.
-const FIRMWARE_KEY_DOCS: &[(&str, &str)] = &[
-    ("dialect", "whose firmware: \"stepflex\", \"klipper\" (v0.13), \"marlin\" (2.1.x) or \"grbl\" (1.1)"),
-    ("acceleration", "mm/s² or \"none\" (constant speed, stepflex only); Marlin: M204 P; Klipper: max_accel; grbl: not used (its $120-$122 are the axes' max_accel_mm_s2)"),
-    ("junction_deviation_mm", "corner speed, mm: stepflex, Marlin (M205 J, unless classic_jerk) and grbl ($11); Klipper: its square_corner_velocity from this"),
-    ("arc_tolerance_mm", "largest chord sagitta, mm: stepflex and grbl ($12); Marlin cuts arcs by length, Klipper by its own 0.1 mm resolution"),
-    ("lookahead_blocks", "planner queue (stepflex reads 16)"),
-    ("timer_hz", "step tick frequency, Hz (Klipper: the MCU clock)"),
-    ("soft_limits", "\"error\", \"clamp\" or \"off\" (stepflex, Marlin, grbl)"),
-    ("min_pulse_ns", "STEP pulse width, ns (Marlin: MINIMUM_STEPPER_PULSE, the multi-stepping pulse spacing is twice it)"),
-    ("dir_setup_ns", "DIR set-up before a STEP edge, ns (Marlin: MINIMUM_STEPPER_POST_DIR_DELAY)"),
-    ("classic_jerk", "marlin: CLASSIC_JERK, corner speeds from the jerks below instead of junction deviation"),
-    ("jerk_x_mm_s", "marlin: X jerk, mm/s (M205 X)"),
-    ("jerk_y_mm_s", "marlin: Y jerk, mm/s (M205 Y)"),
-    ("jerk_z_mm_s", "marlin: Z jerk, mm/s (M205 Z)"),
-    ("jerk_e_mm_s", "marlin: E jerk, mm/s (M205 E)"),
-    ("s_curve_acceleration", "marlin: S_CURVE_ACCELERATION (not simulated: a run with it is refused)"),
-    ("min_segment_time_us", "marlin: DEFAULT_MINSEGMENTTIME, µs (blocks slowed while the queue holds 2-7)"),
-    ("min_feedrate_mm_s", "marlin: M205 S, lowest feed of a move with E, mm/s"),
-    ("min_travel_feedrate_mm_s", "marlin: M205 T, lowest feed of a move without E, mm/s"),
-    ("retract_accel_mm_s2", "marlin: M204 R, extruder-only moves, mm/s² (default: acceleration)"),
-    ("travel_accel_mm_s2", "marlin: M204 T, moves without E, mm/s² (default: acceleration)"),
-];
+pub use super::steps::StepDefinition;
 
-/// Stepper/leadscrew nut response to one step (second order).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Stepper/drive response to one step (second order), per axis: a profile gives `[actuator]`
+/// (both axes alike) and/or `[actuator.x]`, `[actuator.y]` (which override it key by key).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(
+    try_from = "super::actuator_spec::ActuatorSpec",
+    into = "super::actuator_spec::ActuatorSpec"
+)]
 pub struct Actuator {
+    pub x: AxisActuator,
+    pub y: AxisActuator,
+}
+
+/// One axis's drive: natural frequency and damping ratio of its response to a step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxisActuator {
     pub natural_frequency_hz: f64,
     pub damping_ratio: f64,
+}
+
+impl Actuator {
+    /// The highest natural frequency of the axes (what the plant's time step must resolve), Hz.
+    pub fn max_natural_frequency_hz(&self) -> f64 {
+        self.x.natural_frequency_hz.max(self.y.natural_frequency_hz)
+    }
 }
 
 /// The three guide beams (lateral 1, lateral 2, central): round steel bars.
@@ -253,53 +285,48 @@ pub struct Frame {
 }
 
 impl MachineProfile {
-    /// Parse a profile from TOML text (unknown keys are errors).
+    /// Parse a complete profile from TOML text (unknown keys are errors; a `base` key needs
+    /// [`super::load`] or [`super::Machine::from_toml`], which resolve it).
     ///
     /// `firmware.retract_accel_mm_s2` and `travel_accel_mm_s2` left out take the value of
     /// `firmware.acceleration` (X's `max_accel_mm_s2` when that is `"none"`).
     pub fn from_toml(text: &str) -> Result<Self, String> {
         let mut p: MachineProfile = toml::from_str(text).map_err(|e| one_line(text, &e))?;
-        let fw = &mut p.firmware;
-        let accel = fw.acceleration.mm_s2().unwrap_or(p.axes.x.max_accel_mm_s2);
+        p.fill_dependent_defaults();
+        Ok(p)
+    }
+
+    /// Keys left out whose default is another key's value (marked NaN by serde): the
+    /// retract and travel accelerations take `firmware.acceleration`.
+    pub(super) fn fill_dependent_defaults(&mut self) {
+        let fw = &mut self.firmware;
+        let accel = fw
+            .acceleration
+            .mm_s2()
+            .unwrap_or(self.axes.x.max_accel_mm_s2);
         for v in [&mut fw.retract_accel_mm_s2, &mut fw.travel_accel_mm_s2] {
             if v.is_nan() {
                 *v = accel;
             }
         }
-        Ok(p)
+    }
+
+    /// The profile as TOML with a comment above each key saying what it means and its unit
+    /// (what `stepflex machine show` prints); [`from_toml`](Self::from_toml) reads it back to
+    /// the same profile.
+    pub fn to_commented_toml(&self) -> String {
+        super::annotate::annotate(&self.to_toml())
     }
 
     /// The profile as TOML that [`from_toml`](Self::from_toml) reads back.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a machine profile always serialises")
     }
-
-    /// [`to_toml`](Self::to_toml) with a comment above each `[firmware]` key saying what it
-    /// does and which dialects read it (`stepflex machine show`).
-    pub fn to_documented_toml(&self) -> String {
-        let mut out = String::new();
-        let mut in_firmware = false;
-        for line in self.to_toml().lines() {
-            if line.starts_with('[') {
-                in_firmware = line.trim() == "[firmware]";
-            } else if in_firmware {
-                let key = line.split('=').next().unwrap_or("").trim();
-                if let Some((_, doc)) = FIRMWARE_KEY_DOCS.iter().find(|(k, _)| *k == key) {
-                    out.push_str("# ");
-                    out.push_str(doc);
-                    out.push('\n');
-                }
-            }
-            out.push_str(line);
-            out.push('\n');
-        }
-        out
-    }
 }
 
 /// A TOML error as one line: `line L, column C: message` (toml's own text spans five lines
 /// with a source excerpt), with serde's untagged-enum message replaced by the values allowed.
-fn one_line(text: &str, e: &toml::de::Error) -> String {
+pub(super) fn one_line(text: &str, e: &toml::de::Error) -> String {
     let mut message = e.message().trim().replace('\n', " ");
     if message.contains("did not match any variant") {
         message = "expected a number, or the keyword this key allows (\"none\" for \

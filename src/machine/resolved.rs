@@ -27,6 +27,8 @@ pub struct Machine {
     overrides: Vec<String>,
     /// The Klipper settings of a machine read from a `printer.cfg`.
     klipper: Option<KlipperMachine>,
+    /// What a Marlin M503 report gave beyond the profile.
+    m503: Option<super::m503::M503Report>,
 }
 
 impl Machine {
@@ -41,17 +43,27 @@ impl Machine {
         Machine::load(name)
     }
 
-    /// A built-in preset by name, a TOML profile file, or a Klipper `printer.cfg` (any path
-    /// ending in `.cfg`).
+    /// A built-in preset by name, a TOML profile file, a Klipper `printer.cfg` (any path
+    /// ending in `.cfg`), or a Marlin `M503` report (a path ending in `.m503`, or any other
+    /// non-`.toml` file whose `echo:` lines hold an `M92`).
     pub fn load(name_or_path: &str) -> Result<Machine, ProfileError> {
         if name_or_path.ends_with(".cfg") {
             return Machine::from_printer_cfg(Path::new(name_or_path));
+        }
+        let path = Path::new(name_or_path);
+        if name_or_path.ends_with(".m503")
+            || (!name_or_path.ends_with(".toml")
+                && path.is_file()
+                && std::fs::read_to_string(path).is_ok_and(|t| super::m503::looks_like_m503(&t)))
+        {
+            return Machine::from_m503(path);
         }
         Ok(Machine {
             profile: load(name_or_path, &[])?,
             origin: name_or_path.to_string(),
             overrides: Vec::new(),
             klipper: None,
+            m503: None,
         })
     }
 
@@ -74,6 +86,10 @@ impl Machine {
             }
         );
         profile.firmware.dialect = Dialect::Klipper;
+        profile.kinematics = match k.kinematics {
+            firmware_sim::klipper::KlipperKinematics::Cartesian => super::Kinematics::Cartesian,
+            firmware_sim::klipper::KlipperKinematics::CoreXy => super::Kinematics::CoreXy,
+        };
         profile.firmware.timer_hz = u64::from(k.mcu_clock_hz);
         profile.firmware.acceleration = super::Acceleration::Value(k.max_accel_mm_s2);
         for (axis, stepper, v, a) in [
@@ -97,19 +113,40 @@ impl Machine {
             ),
         ] {
             axis.step_mm = stepper.step_distance_mm;
+            axis.steps = super::StepDefinition::StepMm;
             axis.min_mm = stepper.position_min_mm;
             axis.max_mm = stepper.position_max_mm;
             axis.max_velocity_mm_s = v;
             axis.max_accel_mm_s2 = a;
         }
         profile.axes.e.step_mm = k.extruder.step_distance_mm;
+        profile.axes.e.steps = super::StepDefinition::StepMm;
         validate(&profile)?;
         Ok(Machine {
             profile,
             origin: path.display().to_string(),
             overrides: Vec::new(),
             klipper: Some(klipper),
+            m503: None,
         })
+    }
+
+    /// A Marlin printer from its `M503` report (see [`super::m503`]), on the
+    /// [`super::m503::M503_BASE`] profile.
+    pub fn from_m503(path: &Path) -> Result<Machine, ProfileError> {
+        let (profile, report) = super::m503::read_m503(path)?;
+        Ok(Machine {
+            profile,
+            origin: path.display().to_string(),
+            overrides: Vec::new(),
+            klipper: None,
+            m503: Some(report),
+        })
+    }
+
+    /// What an M503 report gave beyond the profile (settings read but not simulated).
+    pub fn m503_report(&self) -> Option<&super::m503::M503Report> {
+        self.m503.as_ref()
     }
 
     /// The firmware to simulate: its dialect and that dialect's settings.
@@ -117,7 +154,16 @@ impl Machine {
         match self.profile.firmware.dialect {
             Dialect::Stepflex => DialectConfig::Stepflex(self.profile.firmware_config()),
             Dialect::Klipper => DialectConfig::Klipper(match &self.klipper {
-                Some(k) => k.config,
+                Some(k) => {
+                    let mut config = k.config;
+                    if self.profile.firmware.soft_limits == super::SoftLimits::Off {
+                        for s in &mut config.steppers {
+                            s.position_min_mm = f64::NEG_INFINITY;
+                            s.position_max_mm = f64::INFINITY;
+                        }
+                    }
+                    config
+                }
                 None => klipper_from_profile(&self.profile),
             }),
             Dialect::Marlin => DialectConfig::Marlin(marlin_from_profile(&self.profile)),
@@ -140,18 +186,17 @@ impl Machine {
         Machine::load(name_or_path)?.with_assignments(overrides)
     }
 
-    /// A profile given as TOML text; `origin` names it in messages.
+    /// A profile given as TOML text; `origin` names it in messages (a `base` file path is
+    /// taken from the current directory).
     pub fn from_toml(text: &str, origin: &str) -> Result<Machine, ProfileError> {
-        let profile = MachineProfile::from_toml(text).map_err(|message| ProfileError::Parse {
-            origin: origin.to_string(),
-            message,
-        })?;
+        let profile = super::inherit::profile_from_text(text, origin, None)?;
         validate(&profile)?;
         Ok(Machine {
             profile,
             origin: origin.to_string(),
             overrides: Vec::new(),
             klipper: None,
+            m503: None,
         })
     }
 
@@ -204,6 +249,9 @@ impl Machine {
 /// that gives the profile's junction deviation (δ = v²(√2 − 1)/a, Klipper's own relation).
 pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
     let mut k = KlipperConfig::cartesian_default();
+    if p.kinematics == super::Kinematics::CoreXy {
+        k.kinematics = firmware_sim::klipper::KlipperKinematics::CoreXy;
+    }
     let accel = p
         .firmware
         .acceleration
@@ -215,10 +263,20 @@ pub fn klipper_from_profile(p: &MachineProfile) -> KlipperConfig {
         (p.firmware.junction_deviation_mm * accel / (std::f64::consts::SQRT_2 - 1.0)).sqrt();
     k.max_z_velocity_mm_s = p.axes.z.max_velocity_mm_s;
     k.max_z_accel_mm_s2 = p.axes.z.max_accel_mm_s2;
+    // Klipper always refuses a move out of range; `soft_limits = "off"` lifts the range.
+    let unlimited = p.firmware.soft_limits == super::SoftLimits::Off;
     for (stepper, axis) in k.steppers.iter_mut().zip([&p.axes.x, &p.axes.y, &p.axes.z]) {
         stepper.step_distance_mm = axis.step_mm;
-        stepper.position_min_mm = axis.min_mm;
-        stepper.position_max_mm = axis.max_mm;
+        stepper.position_min_mm = if unlimited {
+            f64::NEG_INFINITY
+        } else {
+            axis.min_mm
+        };
+        stepper.position_max_mm = if unlimited {
+            f64::INFINITY
+        } else {
+            axis.max_mm
+        };
     }
     k.extruder.step_distance_mm = p.axes.e.step_mm;
     k.mcu_clock_hz = u32::try_from(p.firmware.timer_hz).unwrap_or(u32::MAX);
