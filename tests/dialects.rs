@@ -24,9 +24,17 @@ const DIALECTS: [(&str, Dialect); 4] = [
 #[test]
 fn dialect_override_switches_the_firmware_on_every_preset() {
     for preset in stepflex::machine::preset_names() {
+        let corexy = Machine::preset(preset).unwrap().profile().kinematics
+            == stepflex::machine::Kinematics::CoreXy;
         for (name, dialect) in DIALECTS {
-            let m = Machine::load_with(preset, &[format!("firmware.dialect={name}")])
-                .unwrap_or_else(|e| panic!("{preset} with {name}: {e}"));
+            let m = Machine::load_with(preset, &[format!("firmware.dialect={name}")]);
+            if corexy && dialect != Dialect::Klipper {
+                // Only the klipper dialect plans CoreXY; the others refuse it by name.
+                let e = m.expect_err(preset).to_string();
+                assert!(e.contains("corexy"), "{preset} with {name}: {e}");
+                continue;
+            }
+            let m = m.unwrap_or_else(|e| panic!("{preset} with {name}: {e}"));
             assert_eq!(m.dialect_config().dialect(), dialect, "{preset}");
         }
     }

@@ -62,6 +62,9 @@ max_mm = inf
 [firmware]
 acceleration = 500.0
 junction_deviation_mm = 0.08
+retract_accel_mm_s2 = 500.0
+travel_accel_mm_s2 = 1000.0
+min_segment_time_us = 20000
 "#;
 
 #[test]
@@ -78,17 +81,8 @@ fn an_m503_report_gives_the_same_machine_as_the_equivalent_toml() {
         assert_eq!(m.profile(), &expected, "{name}");
         assert_eq!(m.profile().axes.x.steps, StepDefinition::StepsPerMm(80.0));
         let r = m.m503_report().unwrap();
-        assert_eq!(
-            r.reported,
-            [
-                "M204 R500",
-                "M204 T1000",
-                "M205 B20000",
-                "M205 S0",
-                "M205 T0",
-                "M900 K0.05"
-            ]
-        );
+        // M204 R/T and M205 B/S/T land in the Marlin keys; linear advance is only reported.
+        assert_eq!(r.reported, ["M900 K0.05"]);
         assert_eq!(
             m.firmware_config().axes,
             Machine::load(toml.to_str().unwrap())

@@ -26,6 +26,9 @@ fn three_line_profile_with_base_loads() {
     let mut expected = machine::load("ender3v2-klipper", &[]).unwrap();
     expected.name = "my-ender".into();
     expected.firmware.acceleration = machine::Acceleration::Value(2000.0);
+    // Retract and travel accelerations that no file in the chain sets follow `acceleration`.
+    expected.firmware.retract_accel_mm_s2 = 2000.0;
+    expected.firmware.travel_accel_mm_s2 = 2000.0;
     assert_eq!(mine, expected);
     // The old complaint: a partial profile without a base still names the missing key.
     let partial = write(&dir, "partial.toml", "name = \"x\"\n");

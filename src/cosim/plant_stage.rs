@@ -201,7 +201,13 @@ impl<S: Structure> PlantStage<S> {
     /// The nut is placed at the block's start, at rest, as homing would have left it; such
     /// jumps are counted.
     fn resync_after_home(&mut self, block: &firmware_sim::PlannedBlock) {
-        let t_s = block.start_s.max(self.t_last_step_s);
+        // At the block's start, but not after the next sample: the block arrives once the
+        // samples up to one tick before its start are out, and the next one may lie in that
+        // last tick.
+        let t_s = block
+            .start_s
+            .min(self.next_sample_s())
+            .max(self.t_last_step_s);
         let (a_mm, b_mm) = motors(self.cfg.corexy, block.start_mm[0], block.start_mm[1]);
         for (start_mm, nut) in [(a_mm, &mut self.nut_x), (b_mm, &mut self.nut_y)] {
             let start_m = start_mm * 1e-3;

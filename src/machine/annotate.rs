@@ -5,7 +5,7 @@
 /// `(section, key, comment)`; section `axes.*` matches every axis, key `""` the header.
 const DOCS: &[(&str, &str, &str)] = &[
     ("", "name", "Profile name (what summaries call the machine)."),
-    ("", "kinematics", "cartesian | corexy (needs firmware.dialect = \"klipper\") | bedslinger (Y moves the bed; planned as cartesian)."),
+    ("", "kinematics", "cartesian | corexy (needs firmware.dialect = \"klipper\": the other dialects plan one motor per axis) | bedslinger (Y moves the bed; planned as cartesian)."),
     ("axes.*", "", "Axis: give the step length one way: step_mm, steps_per_mm (Marlin M92), or rotation_distance_mm + microsteps [+ full_steps_per_rotation, gear_ratio] (Klipper)."),
     ("axes.*", "step_mm", "Travel per (micro)step, mm."),
     ("axes.*", "steps_per_mm", "Marlin's DEFAULT_AXIS_STEPS_PER_UNIT / M92: step_mm = 1/steps_per_mm."),
@@ -19,7 +19,7 @@ const DOCS: &[(&str, &str, &str)] = &[
     ("axes.*", "min_mm", "Soft travel limit, machine coordinates, mm."),
     ("axes.*", "max_mm", "Soft travel limit, machine coordinates, mm."),
     ("firmware", "", "Firmware: dialect and planner settings."),
-    ("firmware", "dialect", "Whose firmware: stepflex (grbl-style planner) | klipper (v0.13 toolhead) | marlin (2.1.x) | grbl (1.1)."),
+    ("firmware", "dialect", "Whose firmware: \"stepflex\" (grbl-style planner) | \"klipper\" (v0.13 toolhead) | \"marlin\" (2.1.x) | \"grbl\" (1.1)."),
     ("firmware", "acceleration", "Print acceleration, mm/s², or \"none\" (constant-speed segments, stepflex only); Marlin M204 P/S, Klipper max_accel; grbl uses the axes' max_accel_mm_s2 ($120-$122)."),
     ("firmware", "junction_deviation_mm", "Cornering, mm: stepflex, Marlin (M205 J, unless classic_jerk) and grbl ($11); Klipper's square_corner_velocity from it (δ = scv²(√2−1)/accel)."),
     ("firmware", "arc_tolerance_mm", "Largest chord sagitta when G2/G3 arcs are cut, mm: stepflex and grbl ($12); Marlin cuts arcs by length, Klipper by its 0.1 mm resolution."),

@@ -9,12 +9,13 @@
 //! | `M92`  | X Y Z E steps/mm | `axes.*.steps_per_mm` |
 //! | `M203` | X Y Z E mm/s | `axes.*.max_velocity_mm_s` |
 //! | `M201` | X Y Z E mm/s² | `axes.*.max_accel_mm_s2` |
-//! | `M204` | P (or S) mm/s² | `firmware.acceleration` |
-//! | `M205` | J mm | `firmware.junction_deviation_mm` |
+//! | `M204` | P (or S), R, T mm/s² | `firmware.acceleration`, `retract_accel_mm_s2`, `travel_accel_mm_s2` |
+//! | `M205` | J mm; B µs; S, T mm/s; X Y Z E mm/s | `firmware.junction_deviation_mm`; `min_segment_time_us`; `min_feedrate_mm_s`, `min_travel_feedrate_mm_s`; `jerk_*_mm_s` |
 //! | `M211` | S0/S1 | `firmware.soft_limits` off / error |
 //!
-//! Read and reported, not simulated (the keys belong to the Marlin planner): `M204 R/T`,
-//! `M205 B/S/T/X/Y/Z/E`, `M900 K` (linear advance), `M593` (input shaping). Every other line
+//! An `M205` with X or Y jerks and no J is a `CLASSIC_JERK` firmware (`firmware.classic_jerk`).
+//! The dialect stays the base profile's (`--set firmware.dialect=marlin` plans as Marlin).
+//! Read and reported, not simulated: `M900 K` (linear advance), `M593` (input shaping). Every other line
 //! (`M206`, `M851`, `M145`, `M301`, `M420`, comments) is ignored and counted. The structure,
 //! drives, travel and everything else come from the base profile ([`M503_BASE`]).
 
@@ -147,17 +148,34 @@ pub fn apply_m503(
                 }
             }
             "M204" => {
+                let fw = &mut profile.firmware;
                 for &(letter, v) in &values {
                     match letter {
-                        'P' | 'S' => profile.firmware.acceleration = Acceleration::Value(v),
+                        'P' | 'S' => fw.acceleration = Acceleration::Value(v),
+                        'R' => fw.retract_accel_mm_s2 = v,
+                        'T' => fw.travel_accel_mm_s2 = v,
                         _ => report.reported.push(format!("M204 {letter}{v}")),
                     }
                 }
             }
             "M205" => {
+                let fw = &mut profile.firmware;
+                let has = |l: char| values.iter().any(|(x, _)| *x == l);
+                if (has('X') || has('Y')) && !has('J') {
+                    fw.classic_jerk = true;
+                }
                 for &(letter, v) in &values {
                     match letter {
-                        'J' => profile.firmware.junction_deviation_mm = v,
+                        'J' => fw.junction_deviation_mm = v,
+                        'B' if v >= 0.0 && v <= f64::from(u32::MAX) => {
+                            fw.min_segment_time_us = v.round() as u32
+                        }
+                        'S' => fw.min_feedrate_mm_s = v,
+                        'T' => fw.min_travel_feedrate_mm_s = v,
+                        'X' => fw.jerk_x_mm_s = v,
+                        'Y' => fw.jerk_y_mm_s = v,
+                        'Z' => fw.jerk_z_mm_s = v,
+                        'E' => fw.jerk_e_mm_s = v,
                         _ => report.reported.push(format!("M205 {letter}{v}")),
                     }
                 }

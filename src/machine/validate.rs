@@ -152,12 +152,12 @@ pub fn validate(p: &MachineProfile) -> Result<(), ProfileError> {
         )?;
     }
     if p.kinematics == super::Kinematics::CoreXy
-        && p.firmware.dialect == firmware_sim::Dialect::Stepflex
+        && p.firmware.dialect != firmware_sim::Dialect::Klipper
     {
         return Err(invalid(
             "kinematics",
-            "corexy needs firmware.dialect = \"klipper\" (the stepflex firmware plans one \
-             motor per axis: cartesian or bedslinger)",
+            "corexy needs firmware.dialect = \"klipper\" (the stepflex, marlin and grbl \
+             dialects plan one motor per axis: cartesian or bedslinger)",
         ));
     }
     within("beams.diameter_mm", p.beams.diameter_mm, 0.1, 1000.0, "mm")?;
