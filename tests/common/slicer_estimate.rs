@@ -1,5 +1,5 @@
 //! Slicer print-time estimates read from a file's header, and a sink timing a section of a
-//! run (the same rules as `tests/firmware_corpus.rs`, shared for `tests/dialects.rs`).
+//! run (shared by `tests/firmware_corpus.rs` and `tests/dialects.rs`).
 #![allow(dead_code)]
 
 use firmware_sim::{EventSink, PlannedBlock, StepEvent};
